@@ -193,3 +193,74 @@ def test_no_factor_goes_beyond_solid_aluminium(toy):
     assert all(max(h["errors_percent"]) > 20.0 for h in history)  # 10 Hz at best against 13 Hz
     held = history[-2]["held_constraints"]
     assert "wall.a at its bound 1" in held and "wall.b at its bound 1" in held
+
+
+def _fine_run(start, p0, target_hz, *, polish_step=None, upper_bounds=None, max_iter=30, tol=1e-4):
+    history: list = []
+    last, converged = calibrate._gauss_newton(
+        FINE, dict(zip(["wall.a", "wall.b"], start)), ["wall.a", "wall.b"], np.log(p0), np.array([target_hz]),
+        ["vertical bending"], n_modes=1, max_iter=max_iter, tol=tol, alpha=1e-4, max_step=0.5, spectator_weight=1.0,
+        history=history, stage="fine", progress=False, upper_bounds=upper_bounds, polish_step=polish_step)
+    return last, converged, history
+
+
+def test_a_factor_at_its_bound_is_released_when_the_target_needs_less(toy):
+    """Start with both factors exactly at the bound 1 (g = 0) and a target of 8 Hz that needs
+    a b^0.2 = 0.64: the bound rows are tested for release (their multipliers say the target pulls
+    inwards), the factors leave the bound and the target is met. Before the release test took
+    g = 0 as a row to hold, the factors stayed at exactly 1."""
+    last, converged, history = _fine_run([1.0, 1.0], [1.0, 1.0], 8.0)
+    assert converged
+    assert _frequency(FINE, last[0]) == pytest.approx(8.0, rel=2e-4)
+    assert last[0]["wall.a"] < 0.99 and last[0]["wall.b"] < 1.0
+    assert "wall.a at its bound 1" not in history[0]["held_constraints"]
+
+
+def test_polish_reaches_the_smallest_change_not_the_first_feasible_point(monkeypatch):
+    """A toy whose target is nonlinear in the factors, ln f = ln 10 + 0.5 u + 0.1 v + 0.4 u^2 with
+    (u, v) = ln theta - ln theta_0 (prior theta_0 = (e^-1, e^-1)), and a target 10 e^0.15 that the prior
+    misses. The smallest change that meets it is where u, v is parallel to the gradient
+    (0.5 + 0.8 u, 0.1) (Lagrange). From the start (-0.3, -1.8) with tol 2 %, the first point that
+    meets the target is off it (sin of the angle 0.026, error 1.7 %); polished until the step is
+    below 1e-3 the angle's sine is below 0.005 (the remaining step) and the error below 0.1 %."""
+    prior = np.array([-1.0, -1.0])
+
+    def solve(system, factors, n_modes):
+        u, v = np.log(factors["wall.a"]) - prior[0], np.log(factors["wall.b"]) - prior[1]
+        return np.array([10.0 * np.exp(0.5 * u + 0.1 * v + 0.4 * u * u)]), np.eye(1), ["vertical bending"]
+
+    def sensitivities(system, shapes, frequencies_hz, keys, factors):
+        return np.array([[0.5 + 0.8 * (np.log(factors["wall.a"]) - prior[0]), 0.1]])
+
+    monkeypatch.setattr(calibrate, "_solve", solve)
+    monkeypatch.setattr(calibrate, "frequency_sensitivities", sensitivities)
+
+    def run(polish_step):
+        history: list = []
+        last, converged = calibrate._gauss_newton(
+            "fine", {"wall.a": np.exp(-0.3), "wall.b": np.exp(-1.8)}, ["wall.a", "wall.b"], prior,
+            np.array([10.0 * np.exp(0.15)]), ["vertical bending"], n_modes=1, max_iter=40, tol=0.02, alpha=1e-4,
+            max_step=0.5, spectator_weight=1.0, history=history, stage="fine", progress=False, polish_step=polish_step)
+        d = np.log([last[0]["wall.a"], last[0]["wall.b"]]) - prior
+        gradient = np.array([0.5 + 0.8 * d[0], 0.1])
+        sine = abs(d[0] * gradient[1] - d[1] * gradient[0]) / np.linalg.norm(d) / np.linalg.norm(gradient)
+        return converged, sine, history
+
+    converged_first, sine_first, history_first = run(None)
+    converged, sine, history = run(1e-3)
+    assert converged_first and converged
+    assert sine_first > 0.02 and max(history_first[-1]["errors_percent"]) > 1.0
+    assert sine < 0.005 and max(history[-1]["errors_percent"]) < 0.1
+    assert history[-1]["meets_criteria"] and history[-1]["step_length"] <= 1e-3
+
+
+def test_a_plate_bound_holds_a_factor_at_one_over_the_bending_gain(toy):
+    """An upper bound below 1 (the "plate" kind) holds the factor there, and the other factor
+    takes the rest of the target: a target of 10 Hz from a = 0.25 with a <= 0.25 needs b^0.1 = 2,
+    b = 1024 is beyond its own bound 1, so neither converges and both end at their bounds."""
+    last, converged, _ = _fine_run([0.2, 0.5], [0.2, 0.5], 10.0, upper_bounds={"wall.a": 0.25, "wall.b": 1.0})
+    assert not converged
+    assert last[0]["wall.a"] == pytest.approx(0.25, rel=1e-12) and last[0]["wall.b"] == pytest.approx(1.0, rel=1e-12)
+    # with room for it the target is met with a at its bound
+    last, converged, _ = _fine_run([0.2, 0.5], [0.2, 0.5], 4.6, upper_bounds={"wall.a": 0.25, "wall.b": 1.0})
+    assert converged and last[0]["wall.a"] <= 0.25 * (1 + 1e-12)

@@ -49,16 +49,16 @@ def test_second_moments_of_point_masses_by_direct_summation():
 
 def test_fit_recovers_inertias_of_a_distribution_inside_the_ranges(coarse):
     """Targets made from masses inside the ranges (not the priors) are reachable: the fit meets them
-    within 0.01 % (its Tikhonov pull towards the priors at alpha = 1e-8 is far below that), keeps
+    within 0.01 % (its Tikhonov pull towards the priors at alpha = 1e-6 moves them by about 1e-4 %), keeps
     every unknown inside its range and the total mass exact (1e-9)."""
     mesh, system = coarse
-    moved = PRIOR.with_overrides({"mass.items.interior.mass": 4200.0, "mass.items.air_conditioning.mass": 950.0,
+    moved = PRIOR.with_overrides({"mass.items.seats.mass": 2100.0, "mass.items.air_conditioning.mass": 950.0,
                                   "mass.nonstructural_share.floor": 0.2, "mass.nonstructural_share.side": 0.42,
                                   "mass.nonstructural_share.roof": 0.33, "mass.nonstructural_share.end": 0.05})
     other = assemble_system(mesh, moved)
     props = rigid_body_properties(other.M, other.node_coordinates)
     targets = dict(zip(NAMES, np.diag(props.inertia_kg_m2)))
-    result = calibrate_item_masses(system, PRIOR, targets, alpha=1e-8)
+    result = calibrate_item_masses(system, PRIOR, targets, alpha=1e-6)
     assert max(abs(v) for v in result["residual_percent"].values()) < 0.01
     _inside_ranges(result)
     again = assemble_system(mesh, PRIOR.with_overrides(_mass_overrides(result)))
@@ -76,7 +76,7 @@ def test_table2_roll_is_out_of_reach_inside_the_ranges_and_within_reach_without_
     _inside_ranges(bounded)
     assert bounded["residual_percent"]["roll"] < -3.0
     at_bound = bounded["at_bound"]
-    assert at_bound["mass.items.interior.mass"] == "low" and at_bound["mass.nonstructural_share.roof"] == "high"
+    assert at_bound["mass.items.seats.mass"] == "low" and at_bound["mass.nonstructural_share.roof"] == "high"
     # pitch and yaw are not what holds it: they stay within 3 %
     assert abs(bounded["residual_percent"]["pitch"]) < 3.0 and abs(bounded["residual_percent"]["yaw"]) < 3.0
     wide = {}
@@ -89,13 +89,14 @@ def test_table2_roll_is_out_of_reach_inside_the_ranges_and_within_reach_without_
             wide[key] = [prior / 3.0, min(1.0, prior * 3.0)]
     unbounded = calibrate_item_masses(system, PRIOR.with_overrides(wide), inertia_targets(), alpha=1e-3)
     assert max(abs(v) for v in unbounded["residual_percent"].values()) < 3.0
-    assert unbounded["masses"]["interior"] < 3300.0  # fewer kilograms on the floor than its seats and covering
+    # fewer kilograms on the floor than its seats weigh
+    assert unbounded["masses"]["seats"] < PRIOR["calibration_range.mass_items.seats"][0]
 
 
 def test_a_range_that_excludes_its_prior_is_an_input_error(coarse):
     _, system = coarse
-    bad = PRIOR.with_overrides({"calibration_range.mass_items.interior": [5500.0, 6000.0]})
-    with pytest.raises(FlexcarInputError, match="calibration_range.mass_items.interior"):
+    bad = PRIOR.with_overrides({"calibration_range.mass_items.seats": [2000.0, 2350.0]})
+    with pytest.raises(FlexcarInputError, match="calibration_range.mass_items.seats"):
         calibrate_item_masses(system, bad, inertia_targets())
     inverted = PRIOR.with_overrides({"calibration_range.fittings_share.roof": [0.4, 0.2]})
     with pytest.raises(FlexcarInputError, match="calibration_range.fittings_share.roof"):

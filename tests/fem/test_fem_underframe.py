@@ -76,12 +76,22 @@ def test_total_mass_and_items_where_they_sit(coarse):
     mesh, system = coarse
     assert system.total_mass == pytest.approx(PS["mass.total"], rel=1e-12)
     for name, nodal in system.item_masses.items():
-        mirrored = bool(PS.group(f"mass.items.{name}").get("mirrored_x"))
-        assert nodal.sum() == pytest.approx((2.0 if mirrored else 1.0) * PS[f"mass.items.{name}.mass"], rel=1e-12), name
-        lo, hi = PS[f"mass.items.{name}.x_range"]
-        xs = system.node_coordinates[nodal > 0, 0]
-        xs = np.abs(xs) if mirrored else xs
-        assert xs.min() >= lo - 1e-9 and xs.max() <= hi + 1e-9, name
+        group = PS.group(f"mass.items.{name}")
+        mirrored = {axis: bool(group.get(f"mirrored_{axis}")) for axis in "xy"}
+        copies = (2.0 if mirrored["x"] else 1.0) * (2.0 if mirrored["y"] else 1.0)
+        assert nodal.sum() == pytest.approx(copies * PS[f"mass.items.{name}.mass"], rel=1e-12), name
+        for column, axis in enumerate("xy"):
+            lo, hi = PS[f"mass.items.{name}.{axis}_range"]
+            c = system.node_coordinates[nodal > 0, column]
+            c = np.abs(c) if mirrored[axis] else c
+            assert c.min() >= lo - 1e-9 and c.max() <= hi + 1e-9, (name, axis)
+        if mirrored["y"]:  # one copy each side, alike
+            y = system.node_coordinates[:, 1]
+            assert nodal[y > 0].sum() == pytest.approx(nodal[y < 0].sum(), rel=1e-9), name
+    # the seats stand either side of the aisle, none on it; the covering is laid wall to wall
+    y = np.abs(system.node_coordinates[:, 1])
+    assert y[system.item_masses["seats"] > 0].min() >= PS["mass.items.seats.y_range"][0] - 1e-9
+    assert y[system.item_masses["floor_covering"] > 0].min() < PS["mass.items.seats.y_range"][0]
     # the air-conditioning units sit on the roof, the under-floor equipment on the hanging rails
     z = system.node_coordinates[:, 2]
     assert z[system.item_masses["air_conditioning"] > 0].min() > PS["geometry.side_wall_top"]
@@ -224,3 +234,13 @@ def test_generated_members_carry_their_section_stiffness(coarse):
         key = round(0.5 * (x0[k] + x1[k]), 6)
         per_x[key] = per_x.get(key, 0.0) + mesh.cell_scale[k, lon] * (y1[k] - y0[k]) * d**3 / 12.0
     assert per_x and all(v == pytest.approx(PS["underframe.hanging_rail_second_moment"] / kappa, rel=1e-9) for v in per_x.values())
+
+
+def test_an_item_mirrored_in_y_must_lie_on_one_side():
+    """A y-mirrored item whose box crosses y = 0 would share nodes with its copy: an input error."""
+    from flexcar.errors import FlexcarInputError
+    from flexcar.fem.nonstructural_mass import mass_items
+
+    bad = PS.with_overrides({"mass.items.seats.y_range": [-0.3, 1.55]})
+    with pytest.raises(FlexcarInputError, match="mass.items.seats.y_range"):
+        mass_items(bad)

@@ -30,8 +30,9 @@ def register(subparsers) -> None:
                    f"{ELEMENT_SIZE_RANGE_M[0]:g} to {ELEMENT_SIZE_RANGE_M[1]:g} (default: mesh.element_size)")
     p.add_argument("--tol", type=float, default=0.005, help="goal on the largest relative error, > 0 to 0.5 (default 0.005)")
     p.add_argument("--max-iterations", type=int, default=12, help="eigen-solves of the final mesh after its first, 1 to 100 "
-                   "(default 12): up to 4 rounds of the coarse mesh corrected by the final mesh's results (up to 8 "
-                   "Gauss-Newton steps each), each ending in one, then Gauss-Newton on the final mesh if those did not "
+                   "(default 12): up to 4 rounds of the coarse mesh corrected by the final mesh's results (up to 15 "
+                   "Gauss-Newton steps each, continued from the first point that meets the criteria until the step is "
+                   "below 1 %%), each ending in one, then Gauss-Newton on the final mesh if those did not "
                    "converge")
     p.add_argument("--dry-run", action="store_true", help="do not write the parameter file")
     p.add_argument("--json", action="store_true", help="machine-readable result on stdout")
@@ -69,6 +70,7 @@ def run(args) -> int:
     ]
     if args.json:
         print_json({"table1": rows, "order_ok": result.order_ok, "converged": result.converged, "factors": result.factors,
+                    "upper_bounds": result.upper_bounds, "factors_at_bound": sorted(result.factors_at_bound),
                     "floor_criterion": {"min_hz": result.floor_local_min_hz, "lowest_floor_local_hz": result.lowest_floor_local_hz,
                                         "met": result.floor_criterion_met},
                     "section_criterion": {"tolerance": result.section_tolerance, "amplitudes": result.section_amplitudes,
@@ -94,12 +96,12 @@ def run(args) -> int:
             print(f"written: {written}")
     status = 0
     # results, not input errors: what the targets ask of this wall model, said where a user reads it
-    at_bound = {k: v for k, v in result.factors.items() if k in CALIBRATION_PARAMETERS and v >= FACTOR_UPPER_BOUND * (1 - 1e-9)}
+    at_bound = result.factors_at_bound
     if at_bound:
-        print("flexcar calibrate: note: " + ", ".join(f"stiffness.{k}" for k in at_bound)
-              + f" at the bound {FACTOR_UPPER_BOUND:g}, the modulus of solid aluminium through the wall's depth (in bending the "
-              "sandwich integration gives about twice a solid plate's, flexcar.fem.sandwich): the smeared wall lacks a load path "
-              "that the targets or the inequalities ask for", file=sys.stderr)
+        print("flexcar calibrate: note: " + ", ".join(f"stiffness.{k} at its bound {b:.4g}" for k, b in at_bound.items())
+              + f" ({FACTOR_UPPER_BOUND:g}: solid aluminium through the wall's depth; below it: a solid plate of that depth in "
+              "bending, calibration_bound.*): the smeared wall lacks a load path that the targets or the inequalities ask for",
+              file=sys.stderr)
     far = {k: v / result.start_factors[k] for k, v in result.factors.items()
            if k in CALIBRATION_PARAMETERS and not 0.1 <= v / result.start_factors[k] <= 10.0}
     if far:

@@ -28,11 +28,17 @@ components (``stiffness.<part>.<component>``, see :mod:`flexcar.fem.assembly`), 
   mass-normalised phi, d lambda / d theta_j = phi^T K_j phi, so
   d ln f / d ln theta_j = theta_j phi^T K_j phi / (2 lambda) (the derived Poisson factor adds half
   its own term to each of its two parents). One eigen-solve per iteration, no finite differences.
-* A bound: no factor above ``FACTOR_UPPER_BOUND`` = 1, the modulus of solid aluminium through the
-  wall's depth (held from ``FACTOR_HOLD`` of it, steps cut back to it). It bounds the membrane
-  stiffness; in bending, the sandwich integration (:mod:`flexcar.fem.sandwich`) gives a layer at 1
-  about 2.1 times a solid plate's stiffness, so a bending-driven factor near 1 is already beyond
-  any real wall. Where the targets would need more, the one-layer wall lacks a load path the real
+* Bounds: no factor above its upper bound (:func:`factor_upper_bounds`, from
+  ``calibration_bound.<part>.<component>``). ``membrane``: 1, the modulus of solid aluminium through
+  the wall's depth, which no wall's membrane exceeds. ``plate``: also no bending stiffness above a
+  solid plate of the wall's depth; the sandwich integration (:mod:`flexcar.fem.sandwich`) makes a
+  layer at factor 1 ``bending_gain`` (about 2.1) times as stiff in bending as that plate, so the
+  bound is 1 / bending_gain. ``plate`` is the bound of a component that stands for the extrusion
+  alone; ``membrane`` that of a component that also smears members deeper than the wall (ring
+  frames, posts), whose bending the plate does not bound. A factor within ``max_step`` of its bound
+  is held there (a constraint of the step, released by its multiplier like the other rows), so
+  that no step crosses it; each step is also projected back onto it (Nocedal & Wright 2006,
+  sec. 16.7). Where the targets would need more, the one-layer wall lacks a load path the real
   structure has, and the calibration says so (it does not converge) instead of making a wall
   stiffer than its material.
 * Step: (J^T J + alpha I) dp = -(J^T r + alpha (p - p0)), with the active rows of the
@@ -47,6 +53,10 @@ components (``stiffness.<part>.<component>``, see :mod:`flexcar.fem.assembly`), 
   pull towards the prior balanced the targets' (0.5-1 % on the default mesh). The price: with a
   weak pull the factors move further from their prior where the data ask for it (the stored
   notes give each factor's ratio to its prior).
+* Stop: not at the first point that meets the tolerance and the inequalities, which depends on
+  the path, but once a step from such a point is shorter than ``polish_step`` in ln theta (a
+  stationary point of the regularised, constrained step: the smallest change that meets the
+  targets); the last point that met them is the result if the iterations run out first.
 * Stages: the iteration runs on a coarse mesh first (cheap eigen-solves). The default mesh is then
   reached by space mapping with an output correction (Bandler et al. 2004): the default mesh is
   solved once at the coarse result, the differences between what the two meshes measure there
@@ -82,12 +92,14 @@ SECTION_MODE_LABELS = ("vertical bending", "lateral bending")
 # set instead of dropping out and being pushed back across the bound by the next free step.
 FLOOR_AIM, FLOOR_RELEASE = 1.01, 1.02  # held at 1.01 f_min while below 1.02 f_min
 SECTION_AIM, SECTION_RELEASE = 0.95, 0.90  # held at |s - 1| = 0.95 tol while beyond 0.90 tol
-#: the stiffness factors' upper bound: a factor scales the smeared moduli of a layer whose density is
-#: the aluminium share of its depth, so 1 is the modulus of solid aluminium through the depth, which no
-#: wall's membrane exceeds (in bending the sandwich integration makes 1 about 2.1 times a solid plate);
-#: a factor is held at the bound (a constraint of the step) from FACTOR_HOLD of it upwards, and a step
-#: is cut back to the bound (projection, Nocedal & Wright 2006, sec. 16.7)
-FACTOR_UPPER_BOUND, FACTOR_HOLD = 1.0, 0.95
+#: the stiffness factors' upper bound of kind "membrane": a factor scales the smeared moduli of a
+#: layer whose density is the aluminium share of its depth, so 1 is the modulus of solid aluminium
+#: through the depth, which no wall's membrane exceeds (factor_upper_bounds gives the "plate" bound)
+FACTOR_UPPER_BOUND = 1.0
+#: the kinds of upper bound a stiffness factor can have (calibration_bound.<part>.<component>)
+BOUND_KINDS = ("membrane", "plate")
+#: a converged iteration stops once its next step is shorter than this in ln theta (1 %)
+POLISH_STEP = 0.01
 
 __all__ = [
     "CALIBRATION_PARAMETERS",
@@ -99,6 +111,7 @@ __all__ = [
     "identify_table1_modes",
     "frequency_sensitivities",
     "store_calibration",
+    "factor_upper_bounds",
 ]
 
 #: stiffness factors the calibration adjusts (ln theta); the others stay at their set values
@@ -125,15 +138,17 @@ EXPLANATION = (
     "criteria.floor_local_min_frequency and the first vertical and lateral bending move the floor centreline, side sills "
     "and roof crown at mid-length within 1 +- criteria.section_amplitude_tolerance of their mean (inequalities; "
     "calibration.floor_local_lowest_frequency and calibration.section_amplitudes_* say whether they hold). "
-    "No factor exceeds 1, the modulus of solid aluminium through the wall's depth (a bound of the iteration; in bending "
-    "the sandwich integration makes a layer at 1 about 2.1 times as stiff as a solid plate). "
+    "No factor exceeds its upper bound (calibration_bound.*): 1, the modulus of solid aluminium through the wall's depth, "
+    "and for a component that stands for the extrusion alone ('plate') 1 / bending_gain, the bending stiffness of a solid "
+    "plate of the wall's depth (the sandwich integration makes a layer at 1 about 2.1 times as stiff in bending). "
     "The mass comes first: the item masses and fitting shares are fitted to Table 2's inertias at 32 t, each inside "
     "its range calibration_range.* (calibration.rigid_body_inertia_errors says how close that comes and which masses "
     "sit at a range end); the stiffness is then updated with that mass. "
     "Regularised towards the start values calibration_start.* (Tikhonov, ln theta): the problem has more parameters "
-    "than targets and this picks the smallest change, and a re-run from the same start reproduces the result. "
-    "Reading of the result: each factor's note gives its ratio to the prior; a factor far above its prior, or at the "
-    "bound 1, marks stiffness that the smeared wall lacks and a target or an inequality (floor, section) asks for "
+    "than targets and this picks the smallest change (the iteration goes on from the first point that meets the "
+    "targets until its step is below 1 %), and a re-run from the same start reproduces the result. "
+    "Reading of the result: each factor's note gives its ratio to the prior; a factor far above its prior, or at its "
+    "upper bound, marks stiffness that the smeared wall lacks and a target or an inequality (floor, section) asks for "
     "(a factor scales the membrane and the bending stiffness of its component together): the one-layer wall model "
     "then lacks a load path of the real structure, and the factor stands in for it."
 )
@@ -146,6 +161,29 @@ def table1_targets(params: Mapping) -> tuple[list[str], np.ndarray]:
     if len(labels) != freqs.size:
         raise FlexcarInputError("paper.mode_labels", labels, f"{freqs.size} labels, one per frequency")
     return labels, freqs
+
+
+def factor_upper_bounds(params, keys: Sequence[str]) -> dict[str, float]:
+    """Upper bound of each stiffness factor ``<part>.<component>`` of ``keys``, by the kind that
+    ``calibration_bound.<part>.<component>`` states (``BOUND_KINDS``; "membrane" when absent):
+    "membrane" 1 (``FACTOR_UPPER_BOUND``, solid aluminium through the depth); "plate"
+    1 / bending_gain of the part's sandwich section (:func:`flexcar.fem.sandwich.bending_gain`): the
+    bending stiffness of a solid plate of the wall's depth, E d^3 / 12, which a double-skin wall of
+    that depth cannot exceed (its skins are at most the whole depth)."""
+    from flexcar.fem.assembly import wall_section
+    from flexcar.fem.sandwich import bending_gain
+
+    present = set(params) if params is not None else set()
+    out = {}
+    for key in keys:
+        name = f"calibration_bound.{key}"
+        kind = params[name] if name in present else "membrane"
+        if kind not in BOUND_KINDS:
+            raise FlexcarInputError(name, kind, " or ".join(f"'{k}'" for k in BOUND_KINDS))
+        out[key] = FACTOR_UPPER_BOUND
+        if kind == "plate":
+            out[key] = FACTOR_UPPER_BOUND / bending_gain(wall_section(params, key.split(".")[0]))
+    return out
 
 
 def identify_table1_modes(labels: Sequence[str], target_labels: Sequence[str]) -> list[int | None]:
@@ -251,6 +289,12 @@ class CalibrationResult:
     lowest_floor_local_hz: float | None = None  # lowest computed floor-plate mode of the final model, None if none computed
     section_tolerance: float | None = None  # the section criterion (criteria.section_amplitude_tolerance), None without it
     section_amplitudes: dict = field(default_factory=dict)  # {label: {floor_centre, side_sill, roof_crown}} of the final model
+    upper_bounds: dict = field(default_factory=dict)  # each calibrated factor's upper bound (factor_upper_bounds)
+
+    @property
+    def factors_at_bound(self) -> dict[str, float]:
+        """The calibrated factors that end at their upper bound, with the bound."""
+        return {k: b for k, b in self.upper_bounds.items() if self.factors.get(k, 0.0) >= b * (1 - 1e-9)}
 
     @property
     def section_criterion_met(self) -> bool | None:
@@ -333,10 +377,11 @@ def _working_set_step(lhs, rhs, g_rows, g_values, sense):
     constraints g_rows dp = -g_values, and the rows it keeps.
 
     The constrained step solves the KKT system [lhs G^T; G 0] [dp; lam] = [rhs; -g] (Nocedal &
-    Wright 2006, sec. 16.1; least squares in case held rows are dependent). A held row already on
-    its feasible side of the aim (sense * g < 0; ``sense`` +1 where g <= 0 is feasible, -1 where
-    g >= 0 is) is released when its multiplier sense * lam is negative: the targets would move it
-    inwards, and holding it would push it out to the aim. One release at a time, the most negative
+    Wright 2006, sec. 16.1; least squares in case held rows are dependent). A held row on its
+    feasible side of the aim or at it (sense * g <= 0; ``sense`` +1 where g <= 0 is feasible, -1
+    where g >= 0 is; a factor projected onto its bound sits at g = 0) is released when its
+    multiplier sense * lam is negative: the targets would move it inwards, and holding it would
+    push it out to the aim or keep it there. One release at a time, the most negative
     first, then the step is solved again (the working-set update of an active-set method,
     sec. 16.5). A row beyond its aim is always held.
     """
@@ -347,7 +392,7 @@ def _working_set_step(lhs, rhs, g_rows, g_values, sense):
         kkt = np.block([[lhs, g_mat.T], [g_mat, np.zeros((len(keep), len(keep)))]])
         solution = np.linalg.lstsq(kkt, np.concatenate([rhs, -g_values[keep]]), rcond=None)[0]
         multipliers = sense[keep] * solution[n:]
-        inside = sense[keep] * g_values[keep] < 0.0
+        inside = sense[keep] * g_values[keep] <= 0.0
         releasable = [(m, k) for m, k, free in zip(multipliers, keep, inside) if free and m < 0.0]
         if not releasable:
             return solution[:n], keep
@@ -394,16 +439,24 @@ def _discrepancy_step(jm, rv, n_targets, offset_from_prior, alpha, tol, g_rows, 
 def _gauss_newton(system, factors, keys, p0, targets, target_labels, *, n_modes, max_iter, tol, alpha, max_step,
                   spectator_weight, history, stage, progress, floor_local=None, floor_local_min_hz=None,
                   section=None, section_tolerance=None, offsets: MeshOffsets | None = None, measured: list | None = None,
-                  t0: float | None = None, first_iteration: int = 0):
+                  t0: float | None = None, first_iteration: int = 0, upper_bounds: Mapping[str, float] | None = None,
+                  polish_step: float | None = None):
     """Gauss-Newton iterations from ``factors`` (module docstring); returns the last evaluation
     ``(factors, f, phi, labels, idx, res, order_ok, section amplitudes)`` and whether it converged.
     ``offsets``: added to what this mesh measures before it is compared with the targets and the
     inequalities (a corrected coarse mesh standing in for the default one); ``res`` and the section
     amplitudes returned are this mesh's own, uncorrected; ``measured`` (a list) receives the
     :class:`_Measurement` of the last evaluation; ``t0``: the clock the history's ``elapsed_s`` counts from;
-    ``first_iteration``: the number the history and the progress give the first evaluation."""
+    ``first_iteration``: the number the history and the progress give the first evaluation;
+    ``upper_bounds``: each factor's bound (default ``FACTOR_UPPER_BOUND`` for all); ``polish_step``:
+    None stops at the first evaluation that meets the targets and the inequalities, a length in
+    ln theta continues from there until the step is shorter (module docstring), returning the last
+    evaluation that met them if ``max_iter`` comes first."""
     p = np.array([np.log(factors[k]) for k in keys])
+    ln_upper = np.log([FACTOR_UPPER_BOUND if upper_bounds is None else float(upper_bounds[k]) for k in keys])
+    p = np.minimum(p, ln_upper)  # a start above its bound is projected onto it (calibrate_carbody refuses such a start)
     last = None
+    met = None  # (evaluation, measurement) of the last evaluation that met the targets and the inequalities
     t0 = time.perf_counter() if t0 is None else t0
     for it in range(max_iter + 1):
         cur = dict(factors)
@@ -456,10 +509,15 @@ def _gauss_newton(system, factors, keys, p0, targets, target_labels, *, n_modes,
                   + (f", section (floor centre, side sill, roof crown) {sections}" if section_modes else ""),
                   file=sys.stderr, flush=True)
         last = (cur, f, phi, labels, idx, res_own, order_ok, own_sections)
+        measurement = _Measurement(res_own, own_sections, min((f[j] for j in floor_modes), default=None))
         if measured is not None:
-            measured[:] = [_Measurement(res_own, own_sections, min((f[j] for j in floor_modes), default=None))]
-        if not missing and np.nanmax(err) < tol * 100 and order_ok and not low_floor and not section_violations:
-            return last, True
+            measured[:] = [measurement]
+        meets = not missing and np.nanmax(err) < tol * 100 and order_ok and not low_floor and not section_violations
+        entry["meets_criteria"] = bool(meets)
+        if meets:
+            met = (last, measurement)
+            if polish_step is None:
+                return last, True
         if it == max_iter:
             break
         jac_all = frequency_sensitivities(system, phi, f, keys, cur)
@@ -498,12 +556,12 @@ def _gauss_newton(system, factors, keys, p0, targets, target_labels, *, n_modes,
                 con.append(a - (1.0 + side * SECTION_AIM * section_tolerance))
                 sense.append(side)
                 names.append(f"{section_mode.label}: {SECTION_POINTS[point]}")
-        for k, key in enumerate(keys):  # the bound is an inequality too: held from FACTOR_HOLD of it upwards
-            if p[k] >= np.log(FACTOR_HOLD * FACTOR_UPPER_BOUND):
+        for k, key in enumerate(keys):  # the bound is an inequality too: held within one step of it
+            if p[k] + max_step >= ln_upper[k]:
                 con_rows.append(np.eye(len(keys))[k])
-                con.append(p[k] - np.log(FACTOR_UPPER_BOUND))
+                con.append(p[k] - ln_upper[k])
                 sense.append(1.0)
-                names.append(f"{key} at its bound {FACTOR_UPPER_BOUND:g}")
+                names.append(f"{key} at its bound {np.exp(ln_upper[k]):.4g}")
         if missing:
             # a target family is not among the computed modes: the section is too soft or the
             # family lies above the computed band; lift everything softly towards the targets
@@ -514,7 +572,16 @@ def _gauss_newton(system, factors, keys, p0, targets, target_labels, *, n_modes,
                                                  np.array(sense), max_step=max_step)
         entry["held_constraints"] = [names[k] for k in held]
         entry["regularisation"] = alpha_used
-        p = np.minimum(p + dp, np.log(FACTOR_UPPER_BOUND))  # (dp already shortened to max_step by _discrepancy_step)
+        entry["step_length"] = float(np.abs(dp).max()) if dp.size else 0.0
+        if held:  # how far the step (shortened to max_step) falls short of its held rows' linearisation
+            entry["held_constraint_residual"] = float(np.max(np.abs(np.array(con_rows)[held] @ dp + np.array(con)[held])))
+        if meets and entry["step_length"] <= polish_step:
+            return last, True  # stationary: the smallest change that meets the targets
+        p = np.minimum(p + dp, ln_upper)  # (dp already shortened to max_step by _discrepancy_step)
+    if met is not None:
+        if measured is not None:
+            measured[:] = [met[1]]
+        return met[0], True
     return last, False
 
 
@@ -564,10 +631,11 @@ def calibrate_carbody(
     alpha: float = 1e-4,
     max_step: float = 0.5,
     spectator_weight: float = 1.0,
-    max_iter_coarse: int = 8,
+    max_iter_coarse: int = 15,
     max_iter_fine: int = 12,
     max_corrections: int = 4,
     mass_alpha: float = 1e-3,
+    polish_step: float | None = POLISH_STEP,
     progress: bool = True,
 ) -> CalibrationResult:
     """Calibrate the stiffness factors so that the five Table 1 modes match (see module docstring).
@@ -578,7 +646,9 @@ def calibrate_carbody(
     ``max_iter_coarse`` Gauss-Newton steps each), each followed by one eigen-solve on the default
     mesh; if that has not converged, Gauss-Newton continues on the default mesh itself
     (:func:`_corrected_coarse_search`). ``max_iter_fine`` bounds the default mesh's eigen-solves
-    after its first (rounds and its own iterations together). Returns a :class:`CalibrationResult`; :func:`store_calibration` writes it into a
+    after its first (rounds and its own iterations together). ``polish_step``: a converged coarse or
+    default-mesh iteration continues until its step is shorter (:func:`_gauss_newton`; None stops at
+    the first point that meets the criteria). Returns a :class:`CalibrationResult`; :func:`store_calibration` writes it into a
     parameter file.
     """
     from flexcar.fem.assembly import assemble_system
@@ -596,6 +666,14 @@ def calibrate_carbody(
     # the criteria read (and range-checked) before any mesh or assembly is built
     floor_min = floor_local_min_frequency(ps)
     section_tol = section_amplitude_tolerance(ps)
+    upper_bounds = factor_upper_bounds(ps, keys)
+    present = set(ps)
+    above = {k: float(ps[f"calibration_start.{k}"]) for k in keys
+             if f"calibration_start.{k}" in present and float(ps[f"calibration_start.{k}"]) > upper_bounds[k] * (1 + 1e-12)}
+    if above:
+        k = sorted(above)[0]
+        raise FlexcarInputError(f"calibration_start.{k}", above[k], f"a start at most its upper bound {upper_bounds[k]:.4g} "
+                                f"(calibration_bound.{k}: {ps[f'calibration_bound.{k}'] if f'calibration_bound.{k}' in present else 'membrane'})")
     state = {"ps": ps, "factors": None, "start": None, "p0": None}
 
     def build(stage, h):
@@ -638,7 +716,8 @@ def calibrate_carbody(
             progress=progress, floor_local=sampler.floor_local_ratios if floor_min is not None else None,
             floor_local_min_hz=floor_min,
             section=(lambda shape: sampler.section_values(shape)[1:]) if section_tol is not None else None,
-            section_tolerance=section_tol, offsets=offsets, measured=measured, t0=t0, first_iteration=first_iteration)
+            section_tolerance=section_tol, offsets=offsets, measured=measured, t0=t0, first_iteration=first_iteration,
+            upper_bounds=upper_bounds, polish_step=polish_step)
         state["factors"] = {k: last[0][k] for k in state["factors"]}
         return last, converged
 
@@ -667,6 +746,7 @@ def calibrate_carbody(
         history=history, converged=converged, n_dofs=system.n_dofs, element_size=fine, mass=mass_result,
         floor_local_min_hz=floor_min, lowest_floor_local_hz=lowest_floor,
         section_tolerance=section_tol, section_amplitudes={k: dict(zip(SECTION_POINTS, map(float, v))) for k, v in sections.items()},
+        upper_bounds=upper_bounds,
     )
     result.elapsed_s = time.perf_counter() - t0
     return result
@@ -744,7 +824,8 @@ def store_calibration(result: CalibrationResult, params, path) -> "object":
         new[f"stiffness.{key}"] = Parameter(
             round(float(value), 6), "-",
             "flexcar calibrate: regularised Gauss-Newton against paper Table 1 (flexcar.fem.calibrate)",
-            f"x {value / start:.3f} from the start value {start:.4g} ({start_key})")
+            f"x {value / start:.3f} from the start value {start:.4g} ({start_key})"
+            + (f"; at its upper bound {result.upper_bounds[key]:.4g} (calibration_bound.{key})" if key in result.factors_at_bound else ""))
     model = [None if not np.isfinite(v) else round(float(v), 4) for v in result.model_hz]
     err = [None if not np.isfinite(v) else round(float(v), 3) for v in result.residual_percent]
     new["calibration.model_frequencies"] = Parameter(model, "Hz", "flexcar calibrate on the default mesh",

@@ -9,7 +9,9 @@ inertias of Table 2 come out wrong. Two kinds of non-structural mass:
 * **Equipment items** (``[mass.items.<name>]``): seats and interior on the floor, the other
   under-floor equipment on the hanging rails, the air-conditioning units on the roof, the end
   equipment at the ends. Each item has a mass and a box holding the nodes it is fixed to (of its
-  attachment part); it adds inertia but no stiffness. Two attachments:
+  attachment part); it adds inertia but no stiffness. ``mirrored_x`` / ``mirrored_y`` repeat it at
+  -x (one per car end) / -y (one per side of the aisle), its mass being that of one copy. Two
+  attachments:
 
   - ``distributed`` (seats and interior laid over the floor): nodal point masses on its nodes in
     proportion to their lumped (HRZ) weight (Nastran CONM2 on every node); the item follows the
@@ -62,10 +64,16 @@ class MassItem:
     mirrored_x: bool  # the same item again at -x (one per car end / bogie)
     center_of_mass_z: float  # m, body frame; x, y at the box centre (rigid attachment)
     attachment: str  # "distributed" or "rigid"
+    mirrored_y: bool = False  # the same item again at -y (one per side of the aisle)
+
+    @property
+    def copies(self) -> int:
+        """How many times the item is placed (``mass`` is one copy's)."""
+        return (2 if self.mirrored_x else 1) * (2 if self.mirrored_y else 1)
 
     @property
     def total_mass(self) -> float:
-        return self.mass * (2.0 if self.mirrored_x else 1.0)
+        return self.mass * self.copies
 
 
 def mass_items(params: Mapping) -> list[MassItem]:
@@ -101,14 +109,27 @@ def mass_items(params: Mapping) -> list[MassItem]:
         if mirrored and low[0] < 0.0:
             raise FlexcarInputError(f"{base}.x_range", [float(low[0]), float(high[0])],
                                     "x >= 0 for a mirrored item (its copy at -x would share nodes with it)")
-        out.append(MassItem(n, mass, part, low, high, mirrored, cz, attachment))
+        mirrored_y = bool(_get(params, f"{base}.mirrored_y", False))
+        if mirrored_y and low[1] < 0.0:
+            raise FlexcarInputError(f"{base}.y_range", [float(low[1]), float(high[1])],
+                                    "y >= 0 for an item mirrored in y (its copy at -y would share nodes with it)")
+        out.append(MassItem(n, mass, part, low, high, mirrored, cz, attachment, mirrored_y))
     return out
 
 
+def _mirror(box, axis: int):
+    lo, hi = box
+    lo2, hi2 = lo.copy(), hi.copy()
+    lo2[axis], hi2[axis] = -hi[axis], -lo[axis]
+    return lo2, hi2
+
+
 def _boxes(item: MassItem) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The boxes of every copy of the item (module docstring)."""
     boxes = [(item.low, item.high)]
-    if item.mirrored_x:
-        boxes.append((np.array([-item.high[0], item.low[1], item.low[2]]), np.array([-item.low[0], item.high[1], item.high[2]])))
+    for axis, mirrored in ((0, item.mirrored_x), (1, item.mirrored_y)):
+        if mirrored:
+            boxes += [_mirror(b, axis) for b in boxes]
     return boxes
 
 

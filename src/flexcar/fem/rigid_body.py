@@ -145,7 +145,7 @@ def calibrate_item_masses(system, params: Mapping, targets: Mapping[str, float],
     x = system.node_coordinates
     # per unit mass of one copy: the system's matrices hold the masses it was assembled with
     # (not necessarily the prior's), so divide by those
-    assembled = {n: float(system.item_masses[n].sum()) / (2.0 if all_items[n].mirrored_x else 1.0) for n in names}
+    assembled = {n: float(system.item_masses[n].sum()) / all_items[n].copies for n in names}
     unit_items = {n: rigid_mass_matrix(system.item_matrices[n] / assembled[n], x) for n in names}
     fixed_items = sum((rigid_mass_matrix(v, x) for n, v in system.item_matrices.items() if n not in names), np.zeros((6, 6)))
     fixed_mass = sum(float(v.sum()) for n, v in system.item_masses.items() if n not in names)
@@ -158,7 +158,7 @@ def calibrate_item_masses(system, params: Mapping, targets: Mapping[str, float],
     share_parts = [p for p in parts if share0[p] > 0]
     fittings_unit = {p: part_rigid[p] / system.part_volume[p] for p in share_parts}
     total = float(params["mass.total"])
-    copies = np.array([2.0 if all_items[n].mirrored_x else 1.0 for n in names])
+    copies = np.array([float(all_items[n].copies) for n in names])
     n_items = len(names)
     free_shares = share_parts if shares else []
     ranges = calibration_ranges(params, {n: all_items[n].mass for n in names}, {p: share0[p] for p in free_shares},
