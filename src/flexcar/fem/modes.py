@@ -149,19 +149,11 @@ def _extra_basis(k: int) -> int:
     return max(14, k // 2)
 
 
-#: where a window's shift sits in its expected span of new eigenvalues: a third of them below it
-#: keeps 2 h + 4 <= k (the run reaches down to the covered top) with a margin for the density
-#: estimate, so that the shift rarely has to move down (another factorisation: on the 900 k-DOF
-#: carbody a share of 0.36 moved one shift of five, 1/3 none), and the run's reach below the
-#: covered top, about k / 3 modes at an even density, stays within the deflated vectors
-_SHIFT_FRACTION = 1.0 / 3.0
-
-
 def _deflated_columns(k: int) -> int:
-    """Known eigenvectors deflated from a window of k: the run reaches below the covered top by
-    about (1 - 2 _SHIFT_FRACTION) k = k / 3 modes (even density); k / 3 + 3 leaves a margin
-    (known modes reached beyond them are found again and dropped, which costs only their share of
-    the run)."""
+    """Known eigenvectors deflated from a window of k: k / 3 + 3. A window's shift is placed so
+    that its run reaches halfway into them below the covered top (:func:`free_free_modes_sliced`),
+    which leaves about k / 6 modes of margin each way for the density estimate (known modes
+    reached beyond them are found again and dropped, which costs only their share of the run)."""
     return k // 3 + 3
 
 
@@ -351,40 +343,63 @@ def free_free_modes_sliced(
     1. One LDL^T of K - lambda_c M, lambda_c = (2 pi f_c)^2: its negative pivots are the number
        N_c of eigenvalues below the cutoff (Sylvester's law of inertia; Parlett, The Symmetric
        Eigenvalue Problem, sec. 3.3; Bathe, Finite Element Procedures, sec. 11.4.3).
-    2. Windows along the spectrum. The first has the negative shift -(2 pi shift_hz)^2 (K - sigma M
-       positive definite, the rigid-body modes nearest to it); each later one a shift sigma_j
-       inside the spectrum. A shift-invert run at sigma_j that returns the k eigenvalues nearest
-       to it has found every eigenvalue within the distance R_j of the farthest of them: it
-       covers [sigma_j - R_j, sigma_j + R_j]. The windows do not overlap: the highest known
-       eigenvectors (up to k / 3 + 3 of them) are deflated from the next run (projected out
-       after every solve, :func:`flexcar.fem.linear_solvers.shift_invert_eigsh`), so its k
-       eigenvalues nearest sigma_j are new ones; sigma_j is put a third of the way into the next k
-       eigenvalues (density estimated from the count at the cutoff), and the factorisation's
-       count N(sigma_j) tells how many new ones lie between the covered top and sigma_j, h, so
-       that k >= 2 h + 4 (else sigma_j moves down). The run must reach down to the covered top
-       (else it is rerun with a larger k); known eigenvalues it finds again (below the deflated
-       ones) are recognised by their value, at or below the covered top, and dropped.
-    3. Checks: at every shift and at the cutoff the number of accepted eigenvalues below it
-       equals its Sturm count (every mode found exactly once), the rigid-body count is
-       ``n_rigid``; the M-products of each window's new vectors with the deflated ones are
-       recorded (``max_seam_cross_orthogonality``) and, above ``orthogonality_tolerance``,
-       removed by a further projection.
+    2. The top window (``top_window``): a run at sigma = lambda_c on that same factorisation,
+       before the next shift replaces it, so that the count needs no factorisation of its own.
+       A shift-invert run at sigma that returns the k eigenvalues nearest to it has found every
+       eigenvalue within the distance R of the farthest of them: it covers [sigma - R, sigma + R];
+       its modes below the cutoff (and the first above, with ``include_first_above``) are kept.
+       Its price is the modes it finds above the cutoff (0.45 k when it reaches down to 0.8 f_c,
+       for a density even in f: up to sqrt(2 - 0.8^2) f_c = 1.17 f_c);
+       ``top_window=None`` runs it when the planned windows show that it saves a factorisation
+       and the measured time of one factorisation is above that of the solves those modes cost.
+    3. The bottom window: the negative shift -(2 pi shift_hz)^2 (K - sigma M positive definite,
+       the rigid-body modes nearest to it).
+    4. Windows between them, each with a shift sigma_j inside the spectrum. They do not overlap:
+       the highest known eigenvectors (up to k / 3 + 3 of them) are deflated from the next run
+       (projected out after every solve, :func:`flexcar.fem.linear_solvers.shift_invert_eigsh`),
+       so its k eigenvalues nearest sigma_j are new ones. The run covers an interval symmetric in
+       eigenvalue about sigma_j, so sigma_j is put at the midpoint between lambda_low, halfway
+       into the deflated eigenvalues below the covered top, and the eigenvalue lambda_u up to
+       which k - 2 new modes are expected (density even in f, estimated from the exact count of
+       modes still missing between the covered top and the top window): the run reaches down into
+       the deflated vectors and finds no known mode again. The factorisation's count N(sigma_j)
+       gives the new eigenvalues below sigma_j, h, exactly; when h and the density it implies
+       need more than k eigenvalues to reach the covered top, sigma_j moves down to where they
+       fit (another factorisation). A run that does not reach down to the covered top is rerun
+       with a larger k. When the missing modes fit one window (N_c minus the modes found), its
+       shift is the eigenvalue midpoint of the gap, its k their number plus 2, and the top
+       window's lowest vectors are deflated too (the two stretches' vectors M-orthogonal at the
+       seam). Known eigenvalues a run finds again (below the deflated ones, or in the top
+       window's coverage) are recognised by their value and dropped.
+    5. Checks: at every shift the number of accepted eigenvalues below it equals its Sturm count,
+       and at the cutoff (a shift above every accepted eigenvalue below it) all accepted below it
+       equal N_c (every mode found exactly once: a mismatch is an error); the rigid-body count is
+       ``n_rigid``; the M-products of each window's new vectors with the deflated ones, and of the
+       two stretches at their seam, are recorded (``max_seam_cross_orthogonality``) and, above
+       ``orthogonality_tolerance``, removed by a further projection.
 
     Window size: one run (ARPACK's default basis 2 k + 1) when the whole band fits
     :func:`window_size_for_memory` (``memory_bytes``); else windows of the largest k whose basis
     k + max(14, k / 2), Ritz vectors and deflated vectors fit ``memory_bytes``, or of
-    ``window_modes`` when given. ``shifts_hz``: the
+    ``window_modes`` when given (:func:`_window_k`; the bottom and the top window, without
+    deflated vectors, take a larger k from the same budget). ``memory_bytes`` in bytes; the
+    memory figures in ``info`` (``*_gb``) are GiB (2^30 bytes). ``shifts_hz``: the
     interior shifts given instead of chosen (ascending, below the cutoff; for tests and studies:
-    each is still checked by its Sturm count, and extra windows are added above the last one if
-    needed). ``include_first_above``: also return the first mode above the cutoff.
+    each is still checked by its Sturm count, extra windows are added above the last one if
+    needed, and there is no top window: the count at the cutoff is then a factorisation of its
+    own). ``top_window``: True / False force the window at the cutoff on or off, None decides
+    (2. above). ``include_first_above``: also return the first mode above the cutoff.
     ``out_of_core``: finished windows' vectors go to a file in ``temp_dir`` (default: the system's
     temporary folder) and the shapes come back as a ``np.memmap`` of it (float64); None: when all
     the modes would take more than ``memory_bytes``. ``keep_factor``: leave the factor of
     K + (2 pi shift_hz)^2 M (factorised again at the end if later windows replaced it) in
     ``info["factor"]`` for static solves. ``max_modes``: an error when more elastic modes lie below
     the cutoff (checked after the count, before any Lanczos run). ``info``: ``below_cutoff`` (elastic modes below the
-    cutoff), ``solver``, ``windows`` (per run: shift, Sturm count, k, ncv, deflated vectors, known modes found again, coverage, times),
-    ``sturm_checks``, ``max_seam_cross_orthogonality``, ``factor_nonzeros``.
+    cutoff), ``solver``, ``windows`` (per run in the order run: shift, Sturm count, k, ncv, deflated vectors, known modes found
+    again, coverage, times), ``sturm_checks``, ``max_seam_cross_orthogonality``, ``factor_nonzeros``, ``factorisations`` (LDL^T
+    in all, the count's included), ``shifts_moved`` (of those, the ones for a shift that had to move), ``solves``, ``top_window``
+    and ``top_window_plan`` (the planned factorisations with and without it, the modes expected above the cutoff, the
+    measured times), ``pencil_gb`` and ``pardiso_memory_gb`` (GiB).
     """
     import time
 
@@ -425,6 +440,7 @@ def free_free_modes_sliced(
                     f"({time.perf_counter() - t:.1f} s)")
                 return shift, time.perf_counter() - t
             shift = shift + 1e-4 * max(abs(shift), 1.0)
+            info["shifts_moved"] = info.get("shifts_moved", 0) + 1
         raise FlexcarInputError("Sturm count", f"{to_hz(shift)} Hz", "a shift where the LDL^T needs no perturbed pivots",
                                 "move the cutoff frequency slightly (it may sit on an eigenvalue)")
 
@@ -492,8 +508,10 @@ def free_free_modes_sliced(
         k_top = int(max(4, min(k_first, np.ceil(rest + above) + 2)))
         # planned windows (k_max - 2 new modes each between the bottom and the top stretch):
         # without the top window the count is a factorisation of its own; with it, the run spends
-        # about `above` modes beyond the cutoff (some 1.7 factor solves each, the marginal cost of a
-        # larger k on the shell carbody), which pays when it saves a factorisation
+        # about `above` modes beyond the cutoff, which pays when it saves a factorisation. Measured
+        # on the shell carbody (benchmarks/bench_eigensolvers.py, 300 k DOF, windows of 20-25):
+        # the top window cost about 4 factor solves per mode above the cutoff (44 more in all), and
+        # a refactorisation (the ordering reused) about half the count's first factorisation
         per = max(k_max - 2, 1)
         f_without = 2 + int(np.ceil(max(0, want - k_first) / per))
         f_with = 2 + int(np.ceil(max(0.0, want - k_first - (k_top - above)) / per))
@@ -506,7 +524,7 @@ def free_free_modes_sliced(
                 pencil.factor.solve(probe)
                 t_solve = time.perf_counter() - t
                 info["top_window_plan"].update(time_solve_s=t_solve, time_factor_s=t_count)
-                use_top = (f_without - f_with) * t_count > 1.7 * above * t_solve
+                use_top = (f_without - f_with) * 0.5 * t_count > 4.0 * above * t_solve
     info["top_window"] = bool(use_top)
     if use_top:
         values, vectors, ncv, t_lz = lanczos(lam_c, k_top)
@@ -640,6 +658,7 @@ def free_free_modes_sliced(
                 # too dense: the shift moves down to where k_max - 2 new modes at the density just
                 # counted fill the run (the same placement as above, with the measured density)
                 shift = max(0.5 * (lam_low + lam_of(f_top + (k_max - 2) / local)), top + 0.3 * (shift - top))
+                info["shifts_moved"] = info.get("shifts_moved", 0) + 1
             else:
                 raise FlexcarInputError("spectrum slicing", f"{k_need} modes for a window", f"<= {k_max}", "no shift found")
             if closing and head is None and use_top:
