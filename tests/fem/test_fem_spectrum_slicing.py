@@ -18,7 +18,7 @@ import pytest
 
 from flexcar.errors import FlexcarInputError
 from flexcar.fem.linear_solvers import pardiso_available
-from flexcar.fem.modes import free_free_modes_sliced, mend_seam, window_size_for_memory
+from flexcar.fem.modes import _window_k, free_free_modes_sliced, mend_seam, window_size_for_memory
 from flexcar.fem.shell_carbody import build_shell_carbody
 from flexcar.fem.shell_model import assemble_shell_system
 
@@ -144,6 +144,14 @@ def test_window_size_from_memory_and_bad_shifts(carbody):
     # (3 k + 1) n 8 bytes: ARPACK's 2 k + 1 basis vectors and the k Ritz vectors
     assert window_size_for_memory(3_000_000, 3 * 2**30) == int((3 * 2**30 / 24e6 - 1) // 3)
     assert window_size_for_memory(10**9, 1e6) == 4
+    # one helper picks every run's k: window_modes when given, else from the budget by kind of run
+    n, budget = 3_000_000, 3 * 2**30
+    assert [_window_k(12, n, budget, kind) for kind in ("single", "first", "deflated")] == [12, 12, 12]
+    assert _window_k(None, n, budget, "single") == window_size_for_memory(n, budget)
+    k_first, k_deflated = _window_k(None, n, budget, "first"), _window_k(None, n, budget, "deflated")
+    assert k_first > k_deflated  # the deflated vectors' share of the budget goes to k without them
+    for k, deflated in ((k_first, 0), (k_deflated, k_deflated // 3 + 3)):
+        assert (2 * k + max(14, k // 2) + 3 + deflated) * n * 8.0 <= budget  # Ritz vectors, basis, work, deflated
     system = carbody[0]
     with pytest.raises(FlexcarInputError, match="shifts_hz"):
         free_free_modes_sliced(system.K, system.M, CUTOFF, solver="superlu", shifts_hz=[CUTOFF + 1])

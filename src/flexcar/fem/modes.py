@@ -632,8 +632,10 @@ def free_free_modes_sliced(
                 # - lambda_low: lambda_u from the density (even in f, as for shell structures,
                 # estimated from the gap's count), sigma at the midpoint of [lambda_low, lambda_u]
                 density = max(gap, 1) / max(f_end - f_top, 1e-9 * f_c)  # modes per Hz
-                f_u = f_top + (k_max - 2) / density
-                shift = min(0.5 * (lam_low + lam_of(f_u)), 0.5 * (top + low_t))
+                lam_u = lam_of(f_top + (k_max - 2) / density)
+                shift = min(0.5 * (lam_low + lam_u), 0.5 * (top + low_t))
+                if shift <= top:  # a sparse stretch above a wide deflated one: reach down to the top only
+                    shift = 0.5 * (top + min(lam_u, low_t))
             for _attempt in range(8):
                 shift, t_fac = factor_at(shift, f"window {len(info['windows']) + 1}")
                 h = counts[shift] - n_known  # new eigenvalues in (top, shift)
