@@ -109,6 +109,9 @@ def test_out_of_core_store_and_first_mode_above(carbody, tmp_path, top_window):
     assert f.size == f_ref.size + 1 and f[-1] >= CUTOFF > f[-2]
     assert len(info["windows"]) == 3 and info.get("shifts_moved", 0) == 0
     assert info["factorisations"] == (3 if top_window else 4)
+    if top_window:  # what top_window=None plans from the count: it saves one (and then weighs the times)
+        plan = info["top_window_plan"]
+        assert (plan["factorisations_without"], plan["factorisations_with"]) == (4, 3)
     check_same_modes(system, f_ref, phi_ref[:, :], f[:-1], np.asarray(phi[:, :-1]))
 
 
@@ -137,6 +140,9 @@ def test_memory_budget_bounds_every_window(carbody, solver, top_window):
     assert info["factorisations"] == len(info["sturm_checks"]) + 1  # the bottom window's and one per positive shift
     if not top_window:
         assert all(w["found_again"] == 0 for w in windows)
+    else:  # here it saves none (4 either way), so top_window=None leaves it out
+        plan = info["top_window_plan"]
+        assert plan["factorisations_without"] == plan["factorisations_with"] == info["factorisations"] == 4
     check_same_modes(system, f_ref, phi_ref, f, phi)
 
 

@@ -503,18 +503,26 @@ def free_free_modes_sliced(
         # shell whose density rises with f: the window then reaches lower, into the overlap)
         rest = n_c - k_first + 4
         density = max(n_c - n_rigid, 1) / f_c
-        f_low = max(f_c - rest / density, 0.0)
-        above = density * (to_hz(2.0 * lam_c - lam_of(f_low)) - f_c)  # the same eigenvalue distance above
-        k_top = int(max(4, min(k_first, np.ceil(rest + above) + 2)))
-        # planned windows (k_max - 2 new modes each between the bottom and the top stretch):
-        # without the top window the count is a factorisation of its own; with it, the run spends
-        # about `above` modes beyond the cutoff, which pays when it saves a factorisation. Measured
-        # on the shell carbody (benchmarks/bench_eigensolvers.py, 300 k DOF, windows of 20-25):
-        # the top window cost about 4 factor solves per mode above the cutoff (44 more in all), and
-        # a refactorisation (the ordering reused) about half the count's first factorisation
-        per = max(k_max - 2, 1)
-        f_without = 2 + int(np.ceil(max(0, want - k_first) / per))
-        f_with = 2 + int(np.ceil(max(0.0, want - k_first - (k_top - above)) / per))
+
+        def held(f_low):  # modes of a run at the cutoff that reaches down to f_low: (below, above)
+            return density * (f_c - f_low), density * (to_hz(2.0 * lam_c - lam_of(f_low)) - f_c)
+
+        below_rest, above = held(max(f_c - rest / density, 0.0))
+        k_top = int(max(4, min(k_first, np.ceil(below_rest + above) + 2)))
+        lo, hi = 0.0, f_c  # the reach of k_top modes (bisection: held() grows as f_low falls)
+        for _ in range(50):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if sum(held(mid)) > k_top else (lo, mid)
+        useful, above = held(hi)
+        # planned windows between the bottom and the top stretch: each finds about k_max new
+        # modes (its run reaches into the deflated vectors and no further), the last one at most
+        # k_max - 2. Without the top window the count is a factorisation of its own; with it, the
+        # run spends `above` modes beyond the cutoff, which pays when it saves a factorisation.
+        # Measured on the shell carbody (benchmarks/bench_eigensolvers.py, 300 k DOF, windows of
+        # 20-25): the top window cost about 4 factor solves per mode above the cutoff, and a
+        # refactorisation (the ordering reused) about half the count's first factorisation
+        f_without = 2 + int(np.ceil(max(0, want - k_first + 2) / k_max)) if want > k_first else 2
+        f_with = 2 + int(np.ceil(max(0.0, want - k_first - useful + 2) / k_max)) if want > k_first + useful else 2
         info["top_window_plan"] = {"factorisations_without": f_without, "factorisations_with": f_with, "modes_above": float(above)}
         if top_window is None:
             use_top = f_with < f_without
