@@ -34,7 +34,20 @@ def test_a_plate_bound_is_the_solid_plate_of_the_walls_depth():
 def test_an_unknown_bound_kind_and_a_start_above_the_bound_are_input_errors():
     with pytest.raises(FlexcarInputError, match="calibration_bound.floor.shear"):
         factor_upper_bounds(PS.with_overrides({"calibration_bound.floor.shear": "beam"}), ["floor.shear"])
-    # refused before any mesh is built
+
+
+def test_a_start_above_its_bound_is_refused_before_any_mesh_is_built(monkeypatch):
+    import flexcar.fem.mesh
+
+    def no_mesh(*args, **kwargs):
+        raise AssertionError("a mesh was built before the start was checked")
+
+    monkeypatch.setattr(flexcar.fem.mesh, "build_carbody_mesh", no_mesh)
     above = PS.with_overrides({"calibration_start.floor.circumferential": 0.6})
     with pytest.raises(FlexcarInputError, match="calibration_start.floor.circumferential"):
         calibrate_carbody(above, progress=False)
+    # a stored factor at its bound (rounded to 6 digits) is an admissible start
+    bound = factor_upper_bounds(PS, ["floor.circumferential"])["floor.circumferential"]
+    at_bound = PS.with_overrides({"calibration_start.floor.circumferential": round(bound, 6) + 1e-7})
+    with pytest.raises(AssertionError, match="a mesh was built"):
+        calibrate_carbody(at_bound, progress=False)

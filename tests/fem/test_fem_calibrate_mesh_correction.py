@@ -256,11 +256,15 @@ def test_polish_reaches_the_smallest_change_not_the_first_feasible_point(monkeyp
 
 def test_a_plate_bound_holds_a_factor_at_one_over_the_bending_gain(toy):
     """An upper bound below 1 (the "plate" kind) holds the factor there, and the other factor
-    takes the rest of the target: a target of 10 Hz from a = 0.25 with a <= 0.25 needs b^0.1 = 2,
-    b = 1024 is beyond its own bound 1, so neither converges and both end at their bounds."""
-    last, converged, _ = _fine_run([0.2, 0.5], [0.2, 0.5], 10.0, upper_bounds={"wall.a": 0.25, "wall.b": 1.0})
+    takes the rest of the target. f = 10 sqrt(a) b^0.1 from the prior (0.2, 0.5): a target of
+    10 Hz needs b^0.1 = 2 with a at 0.25, b = 1024 beyond its own bound 1, so neither converges and
+    both end at their bounds. A target of 4.9 Hz: the smallest change without the bound would take
+    a to 0.272; with it, a = 0.25 and b = 0.98^10 = 0.817 (exact for this separable toy)."""
+    bounds = {"wall.a": 0.25, "wall.b": 1.0}
+    last, converged, _ = _fine_run([0.2, 0.5], [0.2, 0.5], 10.0, upper_bounds=bounds)
     assert not converged
     assert last[0]["wall.a"] == pytest.approx(0.25, rel=1e-12) and last[0]["wall.b"] == pytest.approx(1.0, rel=1e-12)
-    # with room for it the target is met with a at its bound
-    last, converged, _ = _fine_run([0.2, 0.5], [0.2, 0.5], 4.6, upper_bounds={"wall.a": 0.25, "wall.b": 1.0})
-    assert converged and last[0]["wall.a"] <= 0.25 * (1 + 1e-12)
+    last, converged, _ = _fine_run([0.2, 0.5], [0.2, 0.5], 4.9, upper_bounds=bounds, polish_step=1e-4)
+    assert converged
+    assert last[0]["wall.a"] == pytest.approx(0.25, rel=1e-12)
+    assert last[0]["wall.b"] == pytest.approx(0.98**10, rel=1e-3)  # the target within tol = 1e-4 in f

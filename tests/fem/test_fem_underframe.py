@@ -241,6 +241,6 @@ def test_an_item_mirrored_in_y_must_lie_on_one_side():
     from flexcar.errors import FlexcarInputError
     from flexcar.fem.nonstructural_mass import mass_items
 
-    bad = PS.with_overrides({"mass.items.seats.y_range": [-0.3, 1.55]})
-    with pytest.raises(FlexcarInputError, match="mass.items.seats.y_range"):
-        mass_items(bad)
+    for y_range in ([-0.3, 1.55], [0.0, 1.55]):  # (boxes are closed: one from y = 0 shares the centreline nodes)
+        with pytest.raises(FlexcarInputError, match="mass.items.seats.y_range"):
+            mass_items(PS.with_overrides({"mass.items.seats.y_range": y_range}))

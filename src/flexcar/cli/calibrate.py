@@ -71,6 +71,7 @@ def run(args) -> int:
     if args.json:
         print_json({"table1": rows, "order_ok": result.order_ok, "converged": result.converged, "factors": result.factors,
                     "upper_bounds": result.upper_bounds, "factors_at_bound": sorted(result.factors_at_bound),
+                    "stationary": result.stationary,
                     "floor_criterion": {"min_hz": result.floor_local_min_hz, "lowest_floor_local_hz": result.lowest_floor_local_hz,
                                         "met": result.floor_criterion_met},
                     "section_criterion": {"tolerance": result.section_tolerance, "amplitudes": result.section_amplitudes,
@@ -102,6 +103,10 @@ def run(args) -> int:
               + f" ({FACTOR_UPPER_BOUND:g}: solid aluminium through the wall's depth; below it: a solid plate of that depth in "
               "bending, calibration_bound.*): the smeared wall lacks a load path that the targets or the inequalities ask for",
               file=sys.stderr)
+    if result.converged and not result.stationary:
+        print("flexcar calibrate: note: the criteria are met, but the iterations ran out before the step fell below the "
+              "polish step: the factors are a point that meets them, not the smallest change from the priors "
+              "(raise --max-iterations)", file=sys.stderr)
     far = {k: v / result.start_factors[k] for k, v in result.factors.items()
            if k in CALIBRATION_PARAMETERS and not 0.1 <= v / result.start_factors[k] <= 10.0}
     if far:

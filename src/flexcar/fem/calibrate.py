@@ -100,6 +100,8 @@ FACTOR_UPPER_BOUND = 1.0
 BOUND_KINDS = ("membrane", "plate")
 #: a converged iteration stops once its next step is shorter than this in ln theta (1 %)
 POLISH_STEP = 0.01
+#: a start may exceed its bound by this share: a stored factor at its bound is rounded to 6 digits
+START_BOUND_TOLERANCE = 1e-6
 
 __all__ = [
     "CALIBRATION_PARAMETERS",
@@ -290,6 +292,13 @@ class CalibrationResult:
     section_tolerance: float | None = None  # the section criterion (criteria.section_amplitude_tolerance), None without it
     section_amplitudes: dict = field(default_factory=dict)  # {label: {floor_centre, side_sill, roof_crown}} of the final model
     upper_bounds: dict = field(default_factory=dict)  # each calibrated factor's upper bound (factor_upper_bounds)
+
+    @property
+    def stationary(self) -> bool:
+        """True when the last Gauss-Newton step computed (on any mesh) was shorter than the polish
+        step, so the factors are the regularised solution and not only a point that meets the criteria."""
+        steps = [h for h in self.history if "step_length" in h]
+        return bool(steps) and bool(steps[-1].get("stationary"))
 
     @property
     def factors_at_bound(self) -> dict[str, float]:
@@ -572,13 +581,19 @@ def _gauss_newton(system, factors, keys, p0, targets, target_labels, *, n_modes,
                                                  np.array(sense), max_step=max_step)
         entry["held_constraints"] = [names[k] for k in held]
         entry["regularisation"] = alpha_used
-        entry["step_length"] = float(np.abs(dp).max()) if dp.size else 0.0
-        if held:  # how far the step (shortened to max_step) falls short of its held rows' linearisation
-            entry["held_constraint_residual"] = float(np.max(np.abs(np.array(con_rows)[held] @ dp + np.array(con)[held])))
+        # the step taken: dp (already shortened to max_step by _discrepancy_step) projected onto the
+        # bounds; a factor released from its bound together with another may cross it (the working
+        # set drops rows one at a time and adds none back), and the projection then cuts its step
+        taken = np.minimum(p + dp, ln_upper) - p
+        entry["step_length"] = float(np.abs(taken).max()) if taken.size else 0.0
+        entry["projected"] = bool(np.any(taken < dp - 1e-15))
+        if held:  # how far the step taken falls short of its held rows' linearisation
+            entry["held_constraint_residual"] = float(np.max(np.abs(np.array(con_rows)[held] @ taken + np.array(con)[held])))
         if meets and entry["step_length"] <= polish_step:
+            entry["stationary"] = True
             return last, True  # stationary: the smallest change that meets the targets
-        p = np.minimum(p + dp, ln_upper)  # (dp already shortened to max_step by _discrepancy_step)
-    if met is not None:
+        p = p + taken
+    if met is not None:  # the iterations ran out while polishing: the last point that met the criteria
         if measured is not None:
             measured[:] = [met[1]]
         return met[0], True
@@ -668,12 +683,18 @@ def calibrate_carbody(
     section_tol = section_amplitude_tolerance(ps)
     upper_bounds = factor_upper_bounds(ps, keys)
     present = set(ps)
-    above = {k: float(ps[f"calibration_start.{k}"]) for k in keys
-             if f"calibration_start.{k}" in present and float(ps[f"calibration_start.{k}"]) > upper_bounds[k] * (1 + 1e-12)}
+
+    def bound_kind(k):
+        return ps[f"calibration_bound.{k}"] if f"calibration_bound.{k}" in present else "membrane"
+
+    # a start above its bound is refused before any mesh is built (the stiffness.* fallback is
+    # checked once the system holds the set's factors)
+    above = {k: float(ps[f"calibration_start.{k}"]) for k in keys if f"calibration_start.{k}" in present
+             and float(ps[f"calibration_start.{k}"]) > upper_bounds[k] * (1 + START_BOUND_TOLERANCE)}
     if above:
         k = sorted(above)[0]
-        raise FlexcarInputError(f"calibration_start.{k}", above[k], f"a start at most its upper bound {upper_bounds[k]:.4g} "
-                                f"(calibration_bound.{k}: {ps[f'calibration_bound.{k}'] if f'calibration_bound.{k}' in present else 'membrane'})")
+        raise FlexcarInputError(f"calibration_start.{k}", above[k], f"a start at most its upper bound {upper_bounds[k]:.6g} "
+                                f"(calibration_bound.{k}: {bound_kind(k)})")
     state = {"ps": ps, "factors": None, "start": None, "p0": None}
 
     def build(stage, h):
@@ -700,6 +721,12 @@ def calibrate_carbody(
             for k in keys:
                 if f"calibration_start.{k}" in present:
                     factors[k] = float(state["ps"][f"calibration_start.{k}"])
+            above = {k: factors[k] for k in keys if factors[k] > upper_bounds[k] * (1 + START_BOUND_TOLERANCE)}
+            if above:  # the start actually used (calibration_start.*, else the set's stiffness.*)
+                k = sorted(above)[0]
+                name = f"calibration_start.{k}" if f"calibration_start.{k}" in present else f"stiffness.{k}"
+                raise FlexcarInputError(name, above[k], f"a start at most its upper bound {upper_bounds[k]:.6g} "
+                                        f"(calibration_bound.{k}: {bound_kind(k)})")
             state["factors"], state["start"] = factors, dict(factors)
             state["p0"] = np.array([np.log(factors[k]) for k in keys])
         if progress:
@@ -839,7 +866,8 @@ def store_calibration(result: CalibrationResult, params, path) -> "object":
         bool(result.converged), "-", "flexcar calibrate",
         f"true when the largest Table 1 error fell below the iteration's aim (calibrate_carbody's tol) with the "
         f"inequalities met on the default mesh, after {n_default} eigen-solves of the default mesh and {n_coarse} of the "
-        f"coarse one; the errors above say how close it came otherwise")
+        f"coarse one; the errors above say how close it came otherwise; the last step "
+        f"{'was' if result.stationary else 'was not'} below the polish step (stationary: {result.stationary})")
     new["calibration.n_dofs"] = Parameter(int(result.n_dofs), "-", "flexcar calibrate: mesh used for the final iterations")
     new["calibration.element_size"] = Parameter(float(result.element_size), "m", "flexcar calibrate")
     new["calibration.parameters"] = Parameter(list(CALIBRATION_PARAMETERS), "-", "flexcar.fem.calibrate.CALIBRATION_PARAMETERS",

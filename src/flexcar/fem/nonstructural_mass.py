@@ -6,14 +6,14 @@ fraction of it. The rest must sit where it sits in the car, not at one point and
 over the floor, or the mode shapes, the frequencies, the device's modal mass and the rigid-body
 inertias of Table 2 come out wrong. Two kinds of non-structural mass:
 
-* **Equipment items** (``[mass.items.<name>]``): seats and interior on the floor, the other
+* **Equipment items** (``[mass.items.<name>]``): seats and floor covering on the floor, the other
   under-floor equipment on the hanging rails, the air-conditioning units on the roof, the end
   equipment at the ends. Each item has a mass and a box holding the nodes it is fixed to (of its
   attachment part); it adds inertia but no stiffness. ``mirrored_x`` / ``mirrored_y`` repeat it at
   -x (one per car end) / -y (one per side of the aisle), its mass being that of one copy. Two
   attachments:
 
-  - ``distributed`` (seats and interior laid over the floor): nodal point masses on its nodes in
+  - ``distributed`` (seats and covering standing on the floor): nodal point masses on its nodes in
     proportion to their lumped (HRZ) weight (Nastran CONM2 on every node); the item follows the
     floor wherever it bends.
   - ``rigid`` (a box: air-conditioning unit, under-floor equipment, cabinet): a rigid body whose
@@ -106,13 +106,13 @@ def mass_items(params: Mapping) -> list[MassItem]:
         if attachment not in ("distributed", "rigid"):
             raise FlexcarInputError(f"{base}.attachment", attachment, "'distributed' or 'rigid'")
         mirrored = bool(_get(params, f"{base}.mirrored_x", False))
-        if mirrored and low[0] < 0.0:
+        if mirrored and low[0] <= 1e-9:  # boxes are closed: one starting at 0 would share the x = 0 nodes
             raise FlexcarInputError(f"{base}.x_range", [float(low[0]), float(high[0])],
-                                    "x >= 0 for a mirrored item (its copy at -x would share nodes with it)")
+                                    "x > 0 for a mirrored item (its copy at -x would share nodes with it)")
         mirrored_y = bool(_get(params, f"{base}.mirrored_y", False))
-        if mirrored_y and low[1] < 0.0:
+        if mirrored_y and low[1] <= 1e-9:
             raise FlexcarInputError(f"{base}.y_range", [float(low[1]), float(high[1])],
-                                    "y >= 0 for an item mirrored in y (its copy at -y would share nodes with it)")
+                                    "y > 0 for an item mirrored in y (its copy at -y would share nodes with it)")
         out.append(MassItem(n, mass, part, low, high, mirrored, cz, attachment, mirrored_y))
     return out
 

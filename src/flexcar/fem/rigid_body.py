@@ -110,7 +110,7 @@ def calibration_ranges(params: Mapping, mass_priors: Mapping[str, float], share_
 
 def range_ends_text(at_bound: Mapping[str, str]) -> str:
     """The unknowns of :func:`calibrate_item_masses` at a range end, as its ``at_bound`` holds them:
-    ``"mass.items.interior.mass (low), ..."`` or ``"none"`` (the CLI and the stored note say it alike)."""
+    ``"mass.items.seats.mass (low), ..."`` or ``"none"`` (the CLI and the stored note say it alike)."""
     return ", ".join(f"{key} ({end})" for key, end in at_bound.items()) or "none"
 
 
