@@ -268,3 +268,40 @@ def test_a_plate_bound_holds_a_factor_at_one_over_the_bending_gain(toy):
     assert converged
     assert last[0]["wall.a"] == pytest.approx(0.25, rel=1e-12)
     assert last[0]["wall.b"] == pytest.approx(0.98**10, rel=1e-3)  # the target within tol = 1e-4 in f
+
+
+def test_when_the_polish_runs_out_the_last_point_that_met_the_criteria_is_returned(monkeypatch):
+    """The nonlinear toy of the polish test (ln f = ln 10 + 0.5 u + 0.1 v + 0.4 u^2) with a polish
+    step no step reaches (1e-12) and 4 iterations: the target is met on the way, the iterations run
+    out while polishing, and the result is an evaluation that met the target, the measurement
+    handed back is that evaluation's (its residual gives its frequency), and the result says it
+    did not end stationary."""
+    prior = np.array([-1.0, -1.0])
+
+    def frequency(factors):
+        u, v = np.log(factors["wall.a"]) - prior[0], np.log(factors["wall.b"]) - prior[1]
+        return 10.0 * np.exp(0.5 * u + 0.1 * v + 0.4 * u * u)
+
+    def solve(system, factors, n_modes):
+        return np.array([frequency(factors)]), np.eye(1), ["vertical bending"]
+
+    def sensitivities(system, shapes, frequencies_hz, keys, factors):
+        return np.array([[0.5 + 0.8 * (np.log(factors["wall.a"]) - prior[0]), 0.1]])
+
+    monkeypatch.setattr(calibrate, "_solve", solve)
+    monkeypatch.setattr(calibrate, "frequency_sensitivities", sensitivities)
+    target = 10.0 * np.exp(0.15)
+    history, measured = [], []
+    last, converged = calibrate._gauss_newton(
+        "fine", {"wall.a": np.exp(-0.3), "wall.b": np.exp(-1.8)}, ["wall.a", "wall.b"], prior, np.array([target]),
+        ["vertical bending"], n_modes=1, max_iter=4, tol=0.02, alpha=1e-4, max_step=0.5, spectator_weight=1.0,
+        history=history, stage="fine", progress=False, measured=measured, polish_step=1e-12)
+    assert converged
+    assert any(h["meets_criteria"] for h in history) and not any(h.get("stationary") for h in history)
+    assert frequency(last[0]) == pytest.approx(target, rel=0.02)
+    assert target * np.exp(measured[0].res[0]) == pytest.approx(frequency(last[0]), rel=1e-12)
+    result = calibrate.CalibrationResult(factors=last[0], start_factors=dict(last[0]), target_labels=["vertical bending"],
+                                         target_hz=np.array([target]), model_hz=np.array([frequency(last[0])]), model_index=[0],
+                                         residual_percent=np.zeros(1), order_ok=True, labels=["vertical bending"],
+                                         frequencies_hz=np.array([frequency(last[0])]), history=history, converged=True)
+    assert result.stationary is False
