@@ -165,6 +165,22 @@ def table1_targets(params: Mapping) -> tuple[list[str], np.ndarray]:
     return labels, freqs
 
 
+def bound_kind(params, key: str) -> str:
+    """The kind of upper bound ``calibration_bound.<key>`` states for a stiffness factor, "membrane" when absent."""
+    name = f"calibration_bound.{key}"
+    return params[name] if params is not None and name in set(params) else "membrane"
+
+
+def refuse_starts_above_bounds(starts: Mapping[str, float], upper_bounds: Mapping[str, float], params, name_of) -> None:
+    """An input error for the first start (sorted by key) above its upper bound by more than
+    ``START_BOUND_TOLERANCE``; ``name_of(key)`` names the parameter the start came from."""
+    above = sorted(k for k, v in starts.items() if v > upper_bounds[k] * (1 + START_BOUND_TOLERANCE))
+    if above:
+        k = above[0]
+        raise FlexcarInputError(name_of(k), starts[k], f"a start at most its upper bound {upper_bounds[k]:.6g} "
+                                f"(calibration_bound.{k}: {bound_kind(params, k)})")
+
+
 def factor_upper_bounds(params, keys: Sequence[str]) -> dict[str, float]:
     """Upper bound of each stiffness factor ``<part>.<component>`` of ``keys``, by the kind that
     ``calibration_bound.<part>.<component>`` states (``BOUND_KINDS``; "membrane" when absent):
@@ -175,13 +191,11 @@ def factor_upper_bounds(params, keys: Sequence[str]) -> dict[str, float]:
     from flexcar.fem.assembly import wall_section
     from flexcar.fem.sandwich import bending_gain
 
-    present = set(params) if params is not None else set()
     out = {}
     for key in keys:
-        name = f"calibration_bound.{key}"
-        kind = params[name] if name in present else "membrane"
+        kind = bound_kind(params, key)
         if kind not in BOUND_KINDS:
-            raise FlexcarInputError(name, kind, " or ".join(f"'{k}'" for k in BOUND_KINDS))
+            raise FlexcarInputError(f"calibration_bound.{key}", kind, " or ".join(f"'{k}'" for k in BOUND_KINDS))
         out[key] = FACTOR_UPPER_BOUND
         if kind == "plate":
             out[key] = FACTOR_UPPER_BOUND / bending_gain(wall_section(params, key.split(".")[0]))
@@ -683,18 +697,10 @@ def calibrate_carbody(
     section_tol = section_amplitude_tolerance(ps)
     upper_bounds = factor_upper_bounds(ps, keys)
     present = set(ps)
-
-    def bound_kind(k):
-        return ps[f"calibration_bound.{k}"] if f"calibration_bound.{k}" in present else "membrane"
-
     # a start above its bound is refused before any mesh is built (the stiffness.* fallback is
     # checked once the system holds the set's factors)
-    above = {k: float(ps[f"calibration_start.{k}"]) for k in keys if f"calibration_start.{k}" in present
-             and float(ps[f"calibration_start.{k}"]) > upper_bounds[k] * (1 + START_BOUND_TOLERANCE)}
-    if above:
-        k = sorted(above)[0]
-        raise FlexcarInputError(f"calibration_start.{k}", above[k], f"a start at most its upper bound {upper_bounds[k]:.6g} "
-                                f"(calibration_bound.{k}: {bound_kind(k)})")
+    refuse_starts_above_bounds({k: float(ps[f"calibration_start.{k}"]) for k in keys if f"calibration_start.{k}" in present},
+                               upper_bounds, ps, lambda k: f"calibration_start.{k}")
     state = {"ps": ps, "factors": None, "start": None, "p0": None}
 
     def build(stage, h):
@@ -721,12 +727,9 @@ def calibrate_carbody(
             for k in keys:
                 if f"calibration_start.{k}" in present:
                     factors[k] = float(state["ps"][f"calibration_start.{k}"])
-            above = {k: factors[k] for k in keys if factors[k] > upper_bounds[k] * (1 + START_BOUND_TOLERANCE)}
-            if above:  # the start actually used (calibration_start.*, else the set's stiffness.*)
-                k = sorted(above)[0]
-                name = f"calibration_start.{k}" if f"calibration_start.{k}" in present else f"stiffness.{k}"
-                raise FlexcarInputError(name, above[k], f"a start at most its upper bound {upper_bounds[k]:.6g} "
-                                        f"(calibration_bound.{k}: {bound_kind(k)})")
+            # the start actually used: calibration_start.*, else the set's stiffness.*
+            refuse_starts_above_bounds({k: factors[k] for k in keys}, upper_bounds, state["ps"],
+                                       lambda k: f"calibration_start.{k}" if f"calibration_start.{k}" in present else f"stiffness.{k}")
             state["factors"], state["start"] = factors, dict(factors)
             state["p0"] = np.array([np.log(factors[k]) for k in keys])
         if progress:
