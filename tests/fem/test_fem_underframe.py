@@ -236,11 +236,16 @@ def test_generated_members_carry_their_section_stiffness(coarse):
     assert per_x and all(v == pytest.approx(PS["underframe.hanging_rail_second_moment"] / kappa, rel=1e-9) for v in per_x.values())
 
 
-def test_an_item_mirrored_in_y_must_lie_on_one_side():
-    """A y-mirrored item whose box crosses y = 0 would share nodes with its copy: an input error."""
+@pytest.mark.parametrize("item, axis, box_range", [
+    ("seats", "y", [-0.3, 1.55]), ("seats", "y", [0.0, 1.55]),
+    ("underfloor_equipment", "x", [-1.0, 6.0]), ("underfloor_equipment", "x", [0.0, 6.0]),
+])
+def test_a_mirrored_item_must_lie_on_one_side_of_its_mirror_plane(item, axis, box_range):
+    """A mirrored item whose box reaches its mirror plane would share nodes with its copy: an input
+    error naming the range (boxes are closed: one from 0 shares the plane's nodes)."""
     from flexcar.errors import FlexcarInputError
     from flexcar.fem.nonstructural_mass import mass_items
 
-    for y_range in ([-0.3, 1.55], [0.0, 1.55]):  # (boxes are closed: one from y = 0 shares the centreline nodes)
-        with pytest.raises(FlexcarInputError, match="mass.items.seats.y_range"):
-            mass_items(PS.with_overrides({"mass.items.seats.y_range": y_range}))
+    assert PS[f"mass.items.{item}.mirrored_{axis}"] is True
+    with pytest.raises(FlexcarInputError, match=f"mass.items.{item}.{axis}_range"):
+        mass_items(PS.with_overrides({f"mass.items.{item}.{axis}_range": box_range}))

@@ -105,15 +105,15 @@ def mass_items(params: Mapping) -> list[MassItem]:
         attachment = _get(params, f"{base}.attachment", "distributed")
         if attachment not in ("distributed", "rigid"):
             raise FlexcarInputError(f"{base}.attachment", attachment, "'distributed' or 'rigid'")
-        mirrored = bool(_get(params, f"{base}.mirrored_x", False))
-        if mirrored and low[0] <= 1e-9:  # boxes are closed: one starting at 0 would share the x = 0 nodes
-            raise FlexcarInputError(f"{base}.x_range", [float(low[0]), float(high[0])],
-                                    "x > 0 for a mirrored item (its copy at -x would share nodes with it)")
-        mirrored_y = bool(_get(params, f"{base}.mirrored_y", False))
-        if mirrored_y and low[1] <= 1e-9:
-            raise FlexcarInputError(f"{base}.y_range", [float(low[1]), float(high[1])],
-                                    "y > 0 for an item mirrored in y (its copy at -y would share nodes with it)")
-        out.append(MassItem(n, mass, part, low, high, mirrored, cz, attachment, mirrored_y))
+        mirrored_in = {}
+        for axis, name in enumerate("xy"):
+            flag = bool(_get(params, f"{base}.mirrored_{name}", False))
+            # boxes are closed: one starting on its mirror plane would share that plane's nodes with its copy
+            if flag and low[axis] <= 1e-9:
+                raise FlexcarInputError(f"{base}.{name}_range", [float(low[axis]), float(high[axis])],
+                                        f"{name} > 0 for an item mirrored in {name} (its copy at -{name} would share nodes with it)")
+            mirrored_in[name] = flag
+        out.append(MassItem(n, mass, part, low, high, mirrored_in["x"], cz, attachment, mirrored_in["y"]))
     return out
 
 
