@@ -2,7 +2,7 @@
 
     python benchmarks/bench_eigensolvers.py [--quick] [--nodes 50000,150000,600000]
         [--solvers superlu,pardiso,lobpcg,sliced] [--cutoff 50] [--window-memory-gb 3]
-        [--max-memory-gb 12] [--timeout 1800] [--json]
+        [--max-memory-gb 12] [--timeout 1800] [--top-window auto|yes|no] [--json]
     python benchmarks/bench_eigensolvers.py --study block-solves --nodes 150000
     python benchmarks/bench_eigensolvers.py --study windows --nodes 150000 [--windows 24:49,24:38,30:44] [--tols 1e-10,1e-8]
 
@@ -21,8 +21,9 @@ Candidates, each in its own subprocess (peak memory = the child's ``VmHWM`` from
   V-cycle (near-null space: the six rigid-body fields per node), as many vectors as the direct
   solvers found modes (it has no count of its own);
 - ``sliced``: :func:`flexcar.fem.modes.free_free_modes_sliced` with PARDISO (one METIS ordering,
-  an LDL^T per shift, Lanczos windows whose arrays stay within ``--window-memory-gb``, finished
-  windows' shapes on disk).
+  an LDL^T per shift, Lanczos windows whose arrays stay within ``--window-memory-gb`` GiB, finished
+  windows' shapes on disk; ``--top-window`` whether a window runs at the cutoff on the Sturm
+  count's factorisation: ``auto``, the solver's choice, ``yes`` or ``no``, to compare the two).
 
 Each case reports wall time (count + factorisation + Lanczos, mesh and assembly excluded, listed
 apart), peak memory of the whole child (assembly included) and per phase (VmHWM reset through
@@ -88,7 +89,7 @@ def _reset_peak() -> None:
 
 
 def run_case(nodes: int, solver: str, cutoff: float, n_modes: int | None, out: Path, budget_gb: float = 3.0,
-             tol: float = 1e-8) -> None:
+             tol: float = 1e-8, top_window: bool | None = None) -> None:
     """Child: build, assemble, solve; write a JSON record (and the frequencies) to ``out``."""
     import scipy.sparse as sp
 
@@ -106,7 +107,7 @@ def run_case(nodes: int, solver: str, cutoff: float, n_modes: int | None, out: P
     del mesh, system  # keep K, M and the nodes only
     rec.update(element_size_m=h, nodes=int(coordinates.shape[0]), dofs=int(K.shape[0]), nnz_K=int(K.nnz),
                time_build_s=time.perf_counter() - t0, peak_gb_after_assembly=_vm("VmHWM"))
-    print(f"[{solver} {rec['nodes']} nodes] assembled in {rec['time_build_s']:.1f} s, {rec['peak_gb_after_assembly']:.2f} GB", file=sys.stderr, flush=True)
+    print(f"[{solver} {rec['nodes']} nodes] assembled in {rec['time_build_s']:.1f} s, {rec['peak_gb_after_assembly']:.2f} GiB", file=sys.stderr, flush=True)
     shift_hz = 1.0
     sigma = -((2 * np.pi * shift_hz) ** 2)
     rec["load_start"] = os.getloadavg()[0]
@@ -122,7 +123,7 @@ def run_case(nodes: int, solver: str, cutoff: float, n_modes: int | None, out: P
         rec["time_pencil_s"] = time.perf_counter() - t1
         say = lambda m: print(f"[sliced] {m}", file=sys.stderr, flush=True)  # noqa: E731
         f, phi, info = free_free_modes_sliced(pencil, M, cutoff, solver="pardiso", tol=tol, memory_bytes=budget_gb * 2**30,
-                                              out_of_core=True, progress=say)
+                                              out_of_core=True, progress=say, **({} if top_window is None else {"top_window": top_window}))
         t4 = time.perf_counter()
         below = int(info["below_cutoff"])
         windows = info["windows"]
@@ -130,6 +131,7 @@ def run_case(nodes: int, solver: str, cutoff: float, n_modes: int | None, out: P
         rec.update(
             time_count_s=info["time_count_s"], time_factor_s=sum(w["time_factor_s"] for w in windows),
             time_lanczos_s=sum(w["time_lanczos_s"] for w in windows), converged=True, n_windows=len(windows),
+            top_window=info.get("top_window"), top_window_plan=info.get("top_window_plan"),
             n_factorisations=info.get("factorisations", len(info["sturm_checks"]) + 1), window_k=[w["k"] for w in windows],
             solves=info.get("solves"),
             sturm_count=int(info["sturm_checks"][-1]["sturm_count"]), sturm_ok=all(c["sturm_count"] == c["found_below"] for c in info["sturm_checks"]),
@@ -149,8 +151,8 @@ def run_case(nodes: int, solver: str, cutoff: float, n_modes: int | None, out: P
         factor = factorize_shifted(K, M, sigma, solver=solver)
         rec["peak_gb_factor"] = _vm("VmHWM")
         t3 = time.perf_counter()
-        print(f"[{solver}] factorisation of K - sigma M {t3 - t2:.1f} s, phase peak {rec['peak_gb_factor']:.2f} GB "
-              f"(count phase {rec['peak_gb_count']:.2f} GB)", file=sys.stderr, flush=True)
+        print(f"[{solver}] factorisation of K - sigma M {t3 - t2:.1f} s, phase peak {rec['peak_gb_factor']:.2f} GiB "
+              f"(count phase {rec['peak_gb_count']:.2f} GiB)", file=sys.stderr, flush=True)
         rec["factor_nonzeros"] = int(factor.fill_in)
         if solver == "pardiso":
             rec["pardiso_memory_gb"] = factor.peak_memory_kb / 2**20
@@ -192,7 +194,7 @@ def run_case(nodes: int, solver: str, cutoff: float, n_modes: int | None, out: P
 
 
 def _watch(proc: subprocess.Popen, limit_gb: float, state: dict) -> None:
-    """Kill the child when its resident memory passes ``limit_gb`` (records the peak seen)."""
+    """Kill the child when its resident memory passes ``limit_gb`` GiB (2^30 bytes; records the peak seen)."""
     status = Path(f"/proc/{proc.pid}/status")
     while proc.poll() is None:
         try:
@@ -201,7 +203,7 @@ def _watch(proc: subprocess.Popen, limit_gb: float, state: dict) -> None:
                     rss = int(line.split()[1]) / 2**20
                     state["rss_peak"] = max(state.get("rss_peak", 0.0), rss)
                     if rss > limit_gb:
-                        state["killed"] = f"memory > {limit_gb} GB"
+                        state["killed"] = f"memory > {limit_gb} GiB"
                         proc.kill()
         except (FileNotFoundError, ProcessLookupError):
             break
@@ -228,7 +230,8 @@ def run_parent(args) -> int:
                 continue
             out = tmp / f"{solver}_{nodes}.json"
             cmd = [sys.executable, __file__, "--case", "--nodes", str(nodes), "--solvers", solver, "--cutoff", str(args.cutoff),
-                   "--out", str(out), "--window-memory-gb", str(args.window_memory_gb), "--tol", str(args.tol)] + (["--n-modes", str(n_modes)] if n_modes else [])
+                   "--out", str(out), "--window-memory-gb", str(args.window_memory_gb), "--tol", str(args.tol),
+                   "--top-window", args.top_window] + (["--n-modes", str(n_modes)] if n_modes else [])
             print(f"== {solver} at ~{nodes} nodes", file=sys.stderr, flush=True)
             # an iterative candidate gets 10x the direct solver's time at this size (at least 60 s):
             # slower than that it is out whatever it would reach
@@ -388,12 +391,15 @@ def main(argv=None) -> int:
     p.add_argument("--nodes", default=None, help="comma-separated target node counts")
     p.add_argument("--solvers", default="superlu,pardiso,lobpcg")
     p.add_argument("--cutoff", type=float, default=50.0, help="Hz")
-    p.add_argument("--max-memory-gb", type=float, default=12.0, help="GiB of resident memory per case (watchdog)")
+    p.add_argument("--max-memory-gb", type=float, default=12.0, help="GiB (2^30 bytes) of resident memory per case (watchdog)")
     p.add_argument("--timeout", type=float, default=1800.0, help="s per case")
     p.add_argument("--window-memory-gb", type=float, default=3.0,
-                   help="sliced: GiB for one window's Lanczos arrays (basis + Ritz vectors), sets the window size")
+                   help="sliced: GiB (2^30 bytes) for one window's Lanczos arrays (basis, Ritz vectors, deflated vectors), sets the window size")
     p.add_argument("--tol", type=float, default=1e-8,
                    help="sliced: ARPACK's relative tolerance (1e-8, what flexcar.fem.reduction uses: eigenvalues to <= ~1e-8 relative)")
+    p.add_argument("--top-window", choices=("auto", "yes", "no"), default="auto",
+                   help="sliced: a window at the cutoff on the Sturm count's factorisation (auto: when it saves a factorisation "
+                        "and the time of the modes it finds above the cutoff is below that of one factorisation)")
     p.add_argument("--json", action="store_true")
     p.add_argument("--study", choices=("block-solves", "windows"), default=None, help="a study on one mesh instead (module docstring)")
     p.add_argument("--windows", default="24:49,24:38,30:44", help="--study windows: k:ncv pairs")
@@ -408,7 +414,8 @@ def main(argv=None) -> int:
     if args.study:
         return run_study(args)
     if args.case:
-        run_case(int(args.nodes), args.solvers, args.cutoff, args.n_modes, Path(args.out), args.window_memory_gb, args.tol)
+        run_case(int(args.nodes), args.solvers, args.cutoff, args.n_modes, Path(args.out), args.window_memory_gb, args.tol,
+                 {"auto": None, "yes": True, "no": False}[args.top_window])
         return 0
     return run_parent(args)
 

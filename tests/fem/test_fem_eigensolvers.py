@@ -195,3 +195,57 @@ def test_deflated_shift_invert_skips_the_known_eigenvectors(plate, solver):
     found, phi = shift_invert_eigsh(None, system.M, 6, shift=shift, factor=factor, tol=1e-10, ncv=20, deflate=X)
     np.testing.assert_allclose(np.sqrt(found), np.sqrt(expected), rtol=1e-8)
     assert np.max(np.abs(X.T @ (system.M @ phi))) < 1e-10
+
+
+@pytest.mark.parametrize("top_window", [True, False])
+def test_spectrum_slicing_matches_dense_solve(plate, top_window):
+    """free_free_modes_sliced in windows of 14 over the plate's 45 lowest elastic modes (and the
+    first above the cutoff) against the dense solve, with and without the window at the cutoff
+    that runs on the Sturm count's own factorisation: the same frequencies to 1e-8, M-orthonormal
+    shapes, every shift's count equal to the modes found below it, and one LDL^T per window when
+    the count's serves the top window (one more, the count's own, without it), besides the
+    factorisations of shifts that had to move."""
+    from flexcar.fem.modes import free_free_modes_sliced
+
+    system, dense_hz = plate
+    elastic = dense_hz[6:]
+    cutoff = 0.5 * (elastic[44] + elastic[45])
+    f, phi, info = free_free_modes_sliced(system.K, system.M, cutoff, solver="superlu", window_modes=14, top_window=top_window,
+                                          include_first_above=True)
+    np.testing.assert_allclose(f, elastic[:46], rtol=1e-8)
+    np.testing.assert_allclose(phi.T @ (system.M @ phi), np.eye(46), atol=1e-8)
+    windows = info["windows"]
+    assert info["top_window"] is top_window and len(windows) >= 4
+    assert all(c["sturm_count"] == c["found_below"] for c in info["sturm_checks"])
+    assert info["sturm_checks"][-1]["shift_hz"] == pytest.approx(cutoff) and info["sturm_checks"][-1]["sturm_count"] == 6 + 45
+    assert info["factorisations"] == len(windows) + (0 if top_window else 1) + info.get("shifts_moved", 0)
+    if top_window:
+        assert windows[0]["shift_hz"] == pytest.approx(cutoff) and windows[0]["factor"] == "the count's"
+
+
+@pytest.mark.parametrize("spoiled_run", [0, 2])
+def test_spectrum_slicing_detects_a_missed_mode(plate, monkeypatch, spoiled_run):
+    """A Lanczos run that loses one of its eigenpairs (run 0: the window at the cutoff, run 2: the
+    first window between the bottom one and it) must be caught by the Sturm counts (the count at
+    that run's shift or at the cutoff), not returned as a band with a mode missing."""
+    import flexcar.fem.linear_solvers as ls
+    from flexcar.fem.modes import free_free_modes_sliced
+
+    system, dense_hz = plate
+    elastic = dense_hz[6:]
+    cutoff = 0.5 * (elastic[44] + elastic[45])
+    original = ls.shift_invert_eigsh
+    calls = [0]
+
+    def losing_one(*args, **kwargs):
+        values, vectors = original(*args, **kwargs)
+        calls[0] += 1
+        if calls[0] - 1 != spoiled_run:
+            return values, vectors
+        shift = kwargs["shift"]
+        drop = int(np.flatnonzero(values < shift)[-1])  # the run's highest eigenvalue below its shift
+        return np.delete(values, drop), np.delete(vectors, drop, axis=1)
+
+    monkeypatch.setattr(ls, "shift_invert_eigsh", losing_one)
+    with pytest.raises(FlexcarInputError, match="Sturm count|missed or repeated"):
+        free_free_modes_sliced(system.K, system.M, cutoff, solver="superlu", window_modes=14, top_window=True)

@@ -149,19 +149,11 @@ def _extra_basis(k: int) -> int:
     return max(14, k // 2)
 
 
-#: where a window's shift sits in its expected span of new eigenvalues: a third of them below it
-#: keeps 2 h + 4 <= k (the run reaches down to the covered top) with a margin for the density
-#: estimate, so that the shift rarely has to move down (another factorisation: on the 900 k-DOF
-#: carbody a share of 0.36 moved one shift of five, 1/3 none), and the run's reach below the
-#: covered top, about k / 3 modes at an even density, stays within the deflated vectors
-_SHIFT_FRACTION = 1.0 / 3.0
-
-
 def _deflated_columns(k: int) -> int:
-    """Known eigenvectors deflated from a window of k: the run reaches below the covered top by
-    about (1 - 2 _SHIFT_FRACTION) k = k / 3 modes (even density); k / 3 + 3 leaves a margin
-    (known modes reached beyond them are found again and dropped, which costs only their share of
-    the run)."""
+    """Known eigenvectors deflated from a window of k: k / 3 + 3. A window's shift is placed so
+    that its run reaches halfway into them below the covered top (:func:`free_free_modes_sliced`),
+    which leaves about k / 6 modes of margin each way for the density estimate (known modes
+    reached beyond them are found again and dropped, which costs only their share of the run)."""
     return k // 3 + 3
 
 
@@ -174,6 +166,19 @@ def _window_modes(n_dofs: int, memory_bytes: float, deflated: bool) -> int:
     while (k + 1) + (k + 1 + _extra_basis(k + 1)) + 3 + (_deflated_columns(k + 1) if deflated else 0) <= columns:
         k += 1
     return k
+
+
+def _window_k(window_modes: int | None, n_dofs: int, memory_bytes: float, kind: str) -> int:
+    """k of one Lanczos run of :func:`free_free_modes_sliced`: ``window_modes`` when given, else
+    the largest k whose arrays fit ``memory_bytes`` for the ``kind`` of run: ``"single"`` (the
+    whole band, ARPACK's default basis, :func:`window_size_for_memory`), ``"first"`` (a window
+    without deflated vectors: the bottom and the top window) or ``"deflated"`` (the windows
+    between them, :func:`_window_modes`)."""
+    if window_modes is not None:
+        return int(window_modes)
+    if kind == "single":
+        return window_size_for_memory(n_dofs, memory_bytes)
+    return _window_modes(n_dofs, memory_bytes, deflated=(kind == "deflated"))
 
 
 class _ModeStore:
@@ -204,6 +209,46 @@ class _ModeStore:
             return
         for j in range(vectors.shape[1]):
             self._file.write(np.ascontiguousarray(vectors[:, j]).tobytes())
+
+    def _mapped(self) -> np.ndarray:
+        """The columns written so far, read-only (the file flushed and mapped)."""
+        self._file.flush()
+        return np.memmap(self._path, dtype=np.float64, mode="r", shape=(self.n, len(self.values)), order="F")
+
+    def columns(self, j0: int, j1: int) -> np.ndarray:
+        """A copy (RAM, Fortran order) of the stored modes j0 .. j1 - 1."""
+        if self._file is not None:
+            return np.array(self._mapped()[:, j0:j1], order="F")
+        out = np.empty((self.n, max(j1 - j0, 0)), order="F")
+        start = 0
+        for b in self._blocks:
+            lo, hi = max(j0, start), min(j1, start + b.shape[1])
+            if lo < hi:
+                out[:, lo - j0 : hi - j0] = b[:, lo - start : hi - start]
+            start += b.shape[1]
+        return out
+
+    def extend(self, other: "_ModeStore", replace_first: np.ndarray | None = None) -> None:
+        """Append all of ``other``'s modes (their eigenvalues above this store's), its first
+        columns replaced by ``replace_first``; ``other`` is emptied (its file removed)."""
+        import os
+
+        m = len(other.values)
+        source = other._mapped() if other._file is not None else None
+        first = 0 if replace_first is None else replace_first.shape[1]
+        for j0 in range(0, m, 8):
+            j1 = min(m, j0 + 8)
+            block = other.columns(j0, j1) if source is None else np.array(source[:, j0:j1], order="F")
+            if j0 < first:
+                block[:, : min(first, j1) - j0] = replace_first[:, j0 : min(first, j1)]
+            self.append(np.asarray(other.values[j0:j1]), block)
+        del source
+        if other._file is not None:
+            other._file.close()
+            os.remove(other._path)
+            os.rmdir(other._dir)
+            other._file = None
+        other.values, other._blocks = [], []
 
     def result(self) -> tuple[np.ndarray, np.ndarray]:
         import os
@@ -283,6 +328,7 @@ def free_free_modes_sliced(
     orthogonality_tolerance: float = 1e-8,
     keep_factor: bool = False,
     max_modes: int | None = None,
+    top_window: bool | None = None,
     progress=None,
 ):
     """All elastic free-free modes below ``cutoff_hz`` by spectrum slicing: ``(frequencies_hz,
@@ -297,40 +343,63 @@ def free_free_modes_sliced(
     1. One LDL^T of K - lambda_c M, lambda_c = (2 pi f_c)^2: its negative pivots are the number
        N_c of eigenvalues below the cutoff (Sylvester's law of inertia; Parlett, The Symmetric
        Eigenvalue Problem, sec. 3.3; Bathe, Finite Element Procedures, sec. 11.4.3).
-    2. Windows along the spectrum. The first has the negative shift -(2 pi shift_hz)^2 (K - sigma M
-       positive definite, the rigid-body modes nearest to it); each later one a shift sigma_j
-       inside the spectrum. A shift-invert run at sigma_j that returns the k eigenvalues nearest
-       to it has found every eigenvalue within the distance R_j of the farthest of them: it
-       covers [sigma_j - R_j, sigma_j + R_j]. The windows do not overlap: the highest known
-       eigenvectors (up to k / 3 + 3 of them) are deflated from the next run (projected out
-       after every solve, :func:`flexcar.fem.linear_solvers.shift_invert_eigsh`), so its k
-       eigenvalues nearest sigma_j are new ones; sigma_j is put a third of the way into the next k
-       eigenvalues (density estimated from the count at the cutoff), and the factorisation's
-       count N(sigma_j) tells how many new ones lie between the covered top and sigma_j, h, so
-       that k >= 2 h + 4 (else sigma_j moves down). The run must reach down to the covered top
-       (else it is rerun with a larger k); known eigenvalues it finds again (below the deflated
-       ones) are recognised by their value, at or below the covered top, and dropped.
-    3. Checks: at every shift and at the cutoff the number of accepted eigenvalues below it
-       equals its Sturm count (every mode found exactly once), the rigid-body count is
-       ``n_rigid``; the M-products of each window's new vectors with the deflated ones are
-       recorded (``max_seam_cross_orthogonality``) and, above ``orthogonality_tolerance``,
-       removed by a further projection.
+    2. The top window (``top_window``): a run at sigma = lambda_c on that same factorisation,
+       before the next shift replaces it, so that the count needs no factorisation of its own.
+       A shift-invert run at sigma that returns the k eigenvalues nearest to it has found every
+       eigenvalue within the distance R of the farthest of them: it covers [sigma - R, sigma + R];
+       its modes below the cutoff (and the first above, with ``include_first_above``) are kept.
+       Its price is the modes it finds above the cutoff (0.45 k when it reaches down to 0.8 f_c,
+       for a density even in f: up to sqrt(2 - 0.8^2) f_c = 1.17 f_c);
+       ``top_window=None`` runs it when the planned windows show that it saves a factorisation
+       and the measured time of one factorisation is above that of the solves those modes cost.
+    3. The bottom window: the negative shift -(2 pi shift_hz)^2 (K - sigma M positive definite,
+       the rigid-body modes nearest to it).
+    4. Windows between them, each with a shift sigma_j inside the spectrum. They do not overlap:
+       the highest known eigenvectors (up to k / 3 + 3 of them) are deflated from the next run
+       (projected out after every solve, :func:`flexcar.fem.linear_solvers.shift_invert_eigsh`),
+       so its k eigenvalues nearest sigma_j are new ones. The run covers an interval symmetric in
+       eigenvalue about sigma_j, so sigma_j is put at the midpoint between lambda_low, halfway
+       into the deflated eigenvalues below the covered top, and the eigenvalue lambda_u up to
+       which k - 2 new modes are expected (density even in f, estimated from the exact count of
+       modes still missing between the covered top and the top window): the run reaches down into
+       the deflated vectors and finds no known mode again. The factorisation's count N(sigma_j)
+       gives the new eigenvalues below sigma_j, h, exactly; when h and the density it implies
+       need more than k eigenvalues to reach the covered top, sigma_j moves down to where they
+       fit (another factorisation). A run that does not reach down to the covered top is rerun
+       with a larger k. When the missing modes fit one window (N_c minus the modes found), its
+       shift is the eigenvalue midpoint of the gap, its k their number plus 2, and the top
+       window's lowest vectors are deflated too (the two stretches' vectors M-orthogonal at the
+       seam). Known eigenvalues a run finds again (below the deflated ones, or in the top
+       window's coverage) are recognised by their value and dropped.
+    5. Checks: at every shift the number of accepted eigenvalues below it equals its Sturm count,
+       and at the cutoff (a shift above every accepted eigenvalue below it) all accepted below it
+       equal N_c (every mode found exactly once: a mismatch is an error); the rigid-body count is
+       ``n_rigid``; the M-products of each window's new vectors with the deflated ones, and of the
+       two stretches at their seam, are recorded (``max_seam_cross_orthogonality``) and, above
+       ``orthogonality_tolerance``, removed by a further projection.
 
     Window size: one run (ARPACK's default basis 2 k + 1) when the whole band fits
     :func:`window_size_for_memory` (``memory_bytes``); else windows of the largest k whose basis
     k + max(14, k / 2), Ritz vectors and deflated vectors fit ``memory_bytes``, or of
-    ``window_modes`` when given. ``shifts_hz``: the
+    ``window_modes`` when given (:func:`_window_k`; the bottom and the top window, without
+    deflated vectors, take a larger k from the same budget). ``memory_bytes`` in bytes; the
+    memory figures in ``info`` (``*_gb``) are GiB (2^30 bytes). ``shifts_hz``: the
     interior shifts given instead of chosen (ascending, below the cutoff; for tests and studies:
-    each is still checked by its Sturm count, and extra windows are added above the last one if
-    needed). ``include_first_above``: also return the first mode above the cutoff.
+    each is still checked by its Sturm count, extra windows are added above the last one if
+    needed, and there is no top window: the count at the cutoff is then a factorisation of its
+    own). ``top_window``: True / False force the window at the cutoff on or off, None decides
+    (2. above). ``include_first_above``: also return the first mode above the cutoff.
     ``out_of_core``: finished windows' vectors go to a file in ``temp_dir`` (default: the system's
     temporary folder) and the shapes come back as a ``np.memmap`` of it (float64); None: when all
     the modes would take more than ``memory_bytes``. ``keep_factor``: leave the factor of
     K + (2 pi shift_hz)^2 M (factorised again at the end if later windows replaced it) in
     ``info["factor"]`` for static solves. ``max_modes``: an error when more elastic modes lie below
     the cutoff (checked after the count, before any Lanczos run). ``info``: ``below_cutoff`` (elastic modes below the
-    cutoff), ``solver``, ``windows`` (per run: shift, Sturm count, k, ncv, deflated vectors, known modes found again, coverage, times),
-    ``sturm_checks``, ``max_seam_cross_orthogonality``, ``factor_nonzeros``.
+    cutoff), ``solver``, ``windows`` (per run in the order run: shift, Sturm count, k, ncv, deflated vectors, known modes found
+    again, coverage, times), ``sturm_checks``, ``max_seam_cross_orthogonality``, ``factor_nonzeros``, ``factorisations`` (LDL^T
+    in all, the count's included), ``shifts_moved`` (of those, the ones for a shift that had to move), ``solves``, ``top_window``
+    and ``top_window_plan`` (the planned factorisations with and without it, the modes expected above the cutoff, the
+    measured times), ``pencil_gb`` and ``pardiso_memory_gb`` (GiB).
     """
     import time
 
@@ -371,6 +440,7 @@ def free_free_modes_sliced(
                     f"({time.perf_counter() - t:.1f} s)")
                 return shift, time.perf_counter() - t
             shift = shift + 1e-4 * max(abs(shift), 1.0)
+            info["shifts_moved"] = info.get("shifts_moved", 0) + 1
         raise FlexcarInputError("Sturm count", f"{to_hz(shift)} Hz", "a shift where the LDL^T needs no perturbed pivots",
                                 "move the cutoff frequency slightly (it may sit on an eigenvalue)")
 
@@ -386,9 +456,10 @@ def free_free_modes_sliced(
         raise FlexcarInputError("cutoff_hz", cutoff_hz, f"a band holding at most {max_modes} modes",
                                 f"{below} elastic modes lie below it: lower the cutoff or check the model")
     want = n_c + (1 if include_first_above else 0)
-    # one run over the whole band when ARPACK's default basis fits; else windows of k_max
-    k_single = int(window_modes) if window_modes is not None else window_size_for_memory(n, memory_bytes)
-    k_max = int(window_modes) if window_modes is not None else _window_modes(n, memory_bytes, deflated=True)
+    # one run over the whole band when ARPACK's default basis fits; else windows
+    k_single = _window_k(window_modes, n, memory_bytes, "single")
+    k_max = _window_k(window_modes, n, memory_bytes, "deflated")
+    k_first = _window_k(window_modes, n, memory_bytes, "first")
     if k_max < 1:
         raise FlexcarInputError("window_modes", window_modes, ">= 1")
     given = sorted(float((2.0 * np.pi * f) ** 2) for f in (shifts_hz or ()))
@@ -416,23 +487,87 @@ def free_free_modes_sliced(
         last_solves[0] = stats["solves"]
         return values, vectors, ncv, time.perf_counter() - t
 
-    # ---- window 0: negative shift, the lowest k eigenvalues (one-sided: nothing lies below it)
-    sigma, t_fac = factor_at(sigma_0, "window 1")
+    f_c = to_hz(lam_c)
+    lam_of = lambda f: (2.0 * np.pi * f) ** 2  # noqa: E731
+    single = want <= k_single and not given
+    # ---- the top window: on the count's own factorisation (K - lambda_c M), before it is replaced.
+    # Used when the bottom window cannot hold the band (and no shifts are given): it covers the
+    # band's top, [lambda_c - R, lambda_c + R], so the count at the cutoff costs no factorisation of
+    # its own. Its modes wait in a store of their own and join the others at the end.
+    use_top = not single and not given and want + 2 > k_first and top_window is not False
+    upper = None
+    low_t = lam_c  # lowest eigenvalue value the top window covers (the cutoff when there is none)
+    if use_top:
+        # the modes it must reach below the cutoff: those the bottom window will not hold (about
+        # k_first), plus 4 of overlap; the density from the count, n_c / f_c modes per Hz (low for a
+        # shell whose density rises with f: the window then reaches lower, into the overlap)
+        rest = n_c - k_first + 4
+        density = max(n_c - n_rigid, 1) / f_c
+
+        def held(f_low):  # modes of a run at the cutoff that reaches down to f_low: (below, above)
+            return density * (f_c - f_low), density * (to_hz(2.0 * lam_c - lam_of(f_low)) - f_c)
+
+        below_rest, above = held(max(f_c - rest / density, 0.0))
+        k_top = int(max(4, min(k_first, np.ceil(below_rest + above) + 2)))
+        lo, hi = 0.0, f_c  # the reach of k_top modes (bisection: held() grows as f_low falls)
+        for _ in range(50):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if sum(held(mid)) > k_top else (lo, mid)
+        useful, above = held(hi)
+        # planned windows between the bottom and the top stretch: each finds about k_max new
+        # modes (its run reaches into the deflated vectors and no further), the last one at most
+        # k_max - 2. Without the top window the count is a factorisation of its own; with it, the
+        # run spends `above` modes beyond the cutoff, which pays when it saves a factorisation.
+        # Measured on the shell carbody (benchmarks/bench_eigensolvers.py, 300 k DOF, windows of
+        # 20-25): the top window cost about 4 factor solves per mode above the cutoff, and a
+        # refactorisation (the ordering reused) about half the count's first factorisation
+        f_without = 2 + int(np.ceil(max(0, want - k_first + 2) / k_max)) if want > k_first else 2
+        f_with = 2 + int(np.ceil(max(0.0, want - k_first - useful + 2) / k_max)) if want > k_first + useful else 2
+        info["top_window_plan"] = {"factorisations_without": f_without, "factorisations_with": f_with, "modes_above": float(above)}
+        if top_window is None:
+            use_top = f_with < f_without
+            if use_top:
+                probe = np.random.default_rng(0).standard_normal(n)
+                t = time.perf_counter()
+                pencil.factor.solve(probe)
+                t_solve = time.perf_counter() - t
+                info["top_window_plan"].update(time_solve_s=t_solve, time_factor_s=t_count)
+                use_top = (f_without - f_with) * 0.5 * t_count > 4.0 * above * t_solve
+    info["top_window"] = bool(use_top)
+    if use_top:
+        values, vectors, ncv, t_lz = lanczos(lam_c, k_top)
+        radius = float(np.max(np.abs(values - lam_c)))
+        low_t = lam_c - radius
+        _m_normalise(vectors, M)
+        keep = int(np.sum(values < lam_c))
+        if include_first_above:
+            if keep == values.size:
+                raise FlexcarInputError("spectrum slicing", f"window at the cutoff {f_c:.3f} Hz", "a mode above the cutoff")
+            keep += 1
+        upper = _ModeStore(n, temp_dir if out_of_core else None)
+        upper.append(values[:keep], vectors[:, :keep])
+        upper_values = values[:keep].copy()
+        del vectors
+        info["windows"].append({"shift_hz": f_c, "count_below_shift": n_c, "k": k_top, "ncv": ncv, "deflated": 0, "found_again": 0,
+                                "coverage_hz": (to_hz(max(low_t, 0.0)), to_hz(lam_c + radius)), "solves": last_solves[0],
+                                "time_factor_s": 0.0, "factor": "the count's", "time_lanczos_s": t_lz})
+        say(f"window at the cutoff (the count's LDL^T): {k_top} modes, covering {to_hz(max(low_t, 0.0)):.3f}-"
+            f"{to_hz(lam_c + radius):.3f} Hz ({last_solves[0]} solves, {t_lz:.1f} s)")
+    n_upper_below = int(np.sum(upper_values < lam_c)) if use_top else 0
+    cut_t = low_t * (1.0 - 1e-9)  # with the top window: values from here up are its modes
+
+    # ---- the bottom window: negative shift, the lowest k eigenvalues (one-sided: nothing lies below it)
+    sigma, t_fac = factor_at(sigma_0, "bottom window")
     if counts[sigma] != 0:
         raise FlexcarInputError("free-free model", f"{counts[sigma]} eigenvalues below {to_hz(sigma):.2f} Hz",
                                 "none (K + |sigma| M positive definite)", "K is not positive semi-definite")
-    single = want <= k_single and not given
-    if single:
-        k = want
-    else:  # the first window has no deflated vectors: its share of the budget goes to k
-        k_first = int(window_modes) if window_modes is not None else _window_modes(n, memory_bytes, deflated=False)
-        k = max(min(k_first, want + 2), 4)
+    k = want if single else (k_first if use_top else max(min(k_first, want + 2), 4))
     values, vectors, ncv, t_lz = lanczos(sigma, k, single=single)
     top = float(values[-1])  # every eigenvalue <= top found
     info["windows"].append({"shift_hz": to_hz(sigma), "count_below_shift": counts[sigma], "k": k, "ncv": ncv, "deflated": 0,
-                            "coverage_hz": (to_hz(sigma), to_hz(top)), "solves": last_solves[0], "time_factor_s": t_fac,
-                            "time_lanczos_s": t_lz})
-    say(f"window 1: {k} modes up to {to_hz(top):.3f} Hz ({last_solves[0]} solves, {t_lz:.1f} s)")
+                            "found_again": 0, "coverage_hz": (to_hz(sigma), to_hz(top)), "solves": last_solves[0],
+                            "time_factor_s": t_fac, "time_lanczos_s": t_lz})
+    say(f"bottom window: {k} modes up to {to_hz(top):.3f} Hz ({last_solves[0]} solves, {t_lz:.1f} s)")
     rigid = np.abs(np.sign(values) * np.sqrt(np.abs(values)) / (2 * np.pi)) < rigid_limit_hz
     if rigid.sum() != n_rigid or (n_rigid and not rigid[:n_rigid].all()):
         raise FlexcarInputError(
@@ -441,13 +576,28 @@ def free_free_modes_sliced(
         )
     _m_normalise(vectors, M)
     max_windows = 4 * int(np.ceil(want / max(k_max, 1))) + 10 + len(given)
+    d_max = _deflated_columns(k_max)
 
     def complete(n_found_below_cutoff, new_values):
         # the found eigenvalues form one contiguous stretch from the bottom, so all below the
         # cutoff are there when their number is its Sturm count
         return n_found_below_cutoff == n_c and (not include_first_above or bool(np.any(new_values >= lam_c)))
 
-    if complete(int(np.sum(values < lam_c)), values):
+    def check_total(n_lower):
+        # the count at the cutoff (a shift above every accepted eigenvalue below it) against the
+        # modes accepted below it: the bottom stretch and the top window's
+        if n_lower + n_upper_below != n_c:
+            raise FlexcarInputError("spectrum slicing", f"{n_lower + n_upper_below} modes below the cutoff {f_c:.4f} Hz",
+                                    f"its Sturm count {n_c}", "a window missed or repeated a mode")
+
+    head = None  # the top window's lowest vectors (RAM), deflated from the window that closes the gap
+    if use_top and top >= low_t:  # the bottom window reaches into the top window's coverage: done
+        j1 = int(np.sum(values < cut_t))
+        check_total(j1)
+        store.append(values[n_rigid:j1], vectors[:, n_rigid:j1])
+        seam_tail = np.array(vectors[:, max(n_rigid, j1 - 8) : j1], order="F")
+        del vectors
+    elif not use_top and complete(int(np.sum(values < lam_c)), values):
         keep = n_c + (1 if include_first_above else 0)
         store.append(values[n_rigid:keep], vectors[:, n_rigid:keep])
         del vectors
@@ -457,48 +607,81 @@ def free_free_modes_sliced(
         # that its k eigenvalues nearest the shift are all new ones; a known eigenvalue below the
         # deflated ones that the run reaches again is recognised by its value (not above the
         # covered top) and dropped, and the Sturm count at every shift checks the bookkeeping.
-        d_max = _deflated_columns(k_max)
-        store.append(values[n_rigid:], vectors[:, n_rigid:])
-        n_known = values.size  # accepted eigenvalues (rigid ones counted, not stored)
-        keep_from = max(n_rigid, values.size - d_max)
-        defl_values, defl = values[keep_from:].copy(), np.array(vectors[:, keep_from:], order="F")
+        j1 = values.size if not use_top else int(np.sum(values < cut_t))
+        store.append(values[n_rigid:j1], vectors[:, n_rigid:j1])
+        n_known = j1  # accepted eigenvalues (rigid ones counted, not stored)
+        keep_from = max(n_rigid, j1 - d_max)
+        defl_values, defl = values[keep_from:j1].copy(), np.array(vectors[:, keep_from:j1], order="F")
         del vectors
         last_shift = sigma
         while True:
             if len(info["windows"]) >= max_windows:
                 raise FlexcarInputError("spectrum slicing", f"{len(info['windows'])} windows", f"<= {max_windows}", "no progress")
-            remaining = want - n_known
             next_given = [s for s in given if s > last_shift and s > top]
-            f_top, f_c = to_hz(top), to_hz(lam_c)
-            k = k_max if remaining + 4 > k_max else remaining + 4
+            f_top, f_end = to_hz(top), to_hz(low_t)
+            # modes still to find between the covered top and the top window (or the cutoff)
+            gap = n_c - n_known - n_upper_below
+            extra = 2 if (include_first_above and not use_top) else 0
+            closing = not next_given and gap + 2 + extra <= k_max and top < low_t
+            lam_low = top  # where the run is meant to reach down to (halfway into the deflated vectors)
+            if defl_values.size:
+                lam_low = 0.5 * (top + float(defl_values[0]))
             if next_given:
                 shift = next_given[0]
+            elif closing:
+                # one window holds the rest: its shift halfway (in eigenvalue) between the covered
+                # top and the top window's coverage, so that the gap's modes are its nearest
+                shift = 0.5 * (top + low_t)
+            elif top >= lam_c:  # only the first mode above the cutoff is missing (no top window)
+                shift = top * (1.0 + 1e-3)
             else:
-                # the shift at _SHIFT_FRACTION of the next k eigenvalues (estimated from a
-                # density linear in f between the covered top and the cutoff, about constant for
-                # shell structures): that share of the run's modes lies below it, the rest above,
-                # and its reach below the covered top falls among the deflated vectors
-                density = max(n_c - n_known, 1) / max(f_c - f_top, 1e-9 * f_c)  # modes per Hz
-                f_span = k / density
-                if remaining + 4 <= k_max:
-                    f_span = max(f_span, 1.02 * f_c - f_top)
-                shift = (2 * np.pi * (f_top + _SHIFT_FRACTION * f_span)) ** 2
+                # A shift-invert run covers an interval symmetric in eigenvalue about its shift. The
+                # run's k eigenvalues are the new ones from the covered top up to lambda_u = 2 sigma
+                # - lambda_low: lambda_u from the density (even in f, as for shell structures,
+                # estimated from the gap's count), sigma at the midpoint of [lambda_low, lambda_u]
+                density = max(gap, 1) / max(f_end - f_top, 1e-9 * f_c)  # modes per Hz
+                lam_u = lam_of(f_top + (k_max - 2) / density)
+                shift = min(0.5 * (lam_low + lam_u), 0.5 * (top + low_t))
+                if shift <= top:  # a sparse stretch above a wide deflated one: reach down to the top only
+                    shift = 0.5 * (top + min(lam_u, low_t))
             for _attempt in range(8):
                 shift, t_fac = factor_at(shift, f"window {len(info['windows']) + 1}")
                 h = counts[shift] - n_known  # new eigenvalues in (top, shift)
                 if h < 0:
                     raise FlexcarInputError("Sturm count", f"{counts[shift]} below {to_hz(shift):.4f} Hz",
                                             f">= {n_known} (found below {to_hz(top):.4f} Hz)", "inconsistent spectrum slicing")
-                # the run must reach down to the covered top: 2 h + 4 eigenvalues when the
-                # density is about even across the window (k grows up to k_max for that)
-                if next_given or 2 * h + 4 <= max(k, k_max):
+                if next_given:
+                    k = k_max if gap + 4 > k_max else gap + 4
+                    k = max(k, 2 * h + 4)
                     break
-                shift = top + (shift - top) * max(0.3, 0.8 * (k - 4) / (2 * h))  # too many below: move down
+                if closing or top >= lam_c:
+                    k = gap + 2 + extra if closing else 4
+                    break
+                # the modes above the shift within its distance to the covered top, from the
+                # density between the top and the shift (exact count h): the run must reach them
+                f_s = to_hz(shift)
+                local = h / (f_s - f_top) if h > 0 and f_s > f_top else max(gap, 1) / max(f_end - f_top, 1e-9 * f_c)
+                k_need = int(np.ceil(h + local * (to_hz(2.0 * shift - top) - f_s))) + 2
+                if k_need <= k_max:
+                    k = k_max  # the largest run the memory allows: a short one that must be rerun costs more
+                    break
+                # too dense: the shift moves down to where k_max - 2 new modes at the density just
+                # counted fill the run (the same placement as above, with the measured density)
+                shift = max(0.5 * (lam_low + lam_of(f_top + (k_max - 2) / local)), top + 0.3 * (shift - top))
+                info["shifts_moved"] = info.get("shifts_moved", 0) + 1
             else:
-                raise FlexcarInputError("spectrum slicing", f"{2 * h + 4} modes for a window", f"<= {k}", "no shift found")
-            k = max(k, 2 * h + 4)
+                raise FlexcarInputError("spectrum slicing", f"{k_need} modes for a window", f"<= {k_max}", "no shift found")
+            if closing and head is None and use_top:
+                # the top window's lowest vectors, deflated too: the run's vectors are M-orthogonal
+                # to them and it does not find them again
+                d_up = min(d_max // 2, upper_values.size)
+                head = upper.columns(0, d_up)
+            deflate = defl
+            if head is not None:
+                take = min(defl.shape[1], d_max - head.shape[1])
+                deflate = np.hstack([defl[:, defl.shape[1] - take :], head]) if take else head
             for _attempt in range(4):
-                values, vectors, ncv, t_lz = lanczos(shift, k, deflate=defl)
+                values, vectors, ncv, t_lz = lanczos(shift, k, deflate=deflate)
                 radius = float(np.max(np.abs(values - shift)))
                 low, high = shift - radius, shift + radius
                 if low <= top:
@@ -507,31 +690,45 @@ def free_free_modes_sliced(
                 del vectors
             else:
                 raise FlexcarInputError("spectrum slicing", f"window at {to_hz(shift):.3f} Hz", "a reach down to the covered top")
+            del deflate
             _m_normalise(vectors, M)
-            # at or below the covered top: known eigenvalues found again (the lowest: values ascend)
+            # at or below the covered top: known eigenvalues found again (the lowest: values ascend);
+            # from the top window's coverage up: its modes
             j0 = int(np.sum(values <= top + 1e-9 * abs(top)))
-            new_values = values[j0:]
+            j1 = values.size if not use_top else max(j0, int(np.sum(values < cut_t)))
+            new_values = values[j0:j1]
             if n_known + int(np.sum(new_values < shift)) != counts[shift]:
                 raise FlexcarInputError("spectrum slicing", f"{n_known + int(np.sum(new_values < shift))} modes below "
                                         f"{to_hz(shift):.4f} Hz", f"its Sturm count {counts[shift]}", "a window missed or repeated a mode")
-            va = vectors[:, j0:]
+            va = vectors[:, j0:j1]
             cross = 0.0
-            if defl.shape[1] and va.shape[1]:
-                cross = max(float(np.max(np.abs(defl.T @ (M @ va[:, c : c + 8])))) for c in range(0, va.shape[1], 8))
+            known = defl if head is None else np.hstack([defl, head])
+            if known.shape[1] and va.shape[1]:
+                cross = max(float(np.max(np.abs(known.T @ (M @ va[:, c : c + 8])))) for c in range(0, va.shape[1], 8))
                 if cross > orthogonality_tolerance:  # not expected (the run is projected): project again
-                    va -= defl @ (defl.T @ (M @ va))
+                    va -= known @ (known.T @ (M @ va))
                     _m_normalise(va, M)
+            del known
             info["max_seam_cross_orthogonality"] = max(info["max_seam_cross_orthogonality"], cross)
+            n_defl = int(defl.shape[1]) if head is None else int(min(defl.shape[1], d_max - head.shape[1]) + head.shape[1])
             info["windows"].append({"shift_hz": to_hz(shift), "count_below_shift": counts[shift], "k": k, "ncv": ncv,
-                                    "deflated": int(defl.shape[1]), "found_again": j0,
+                                    "deflated": n_defl, "found_again": j0 + (values.size - j1),
                                     "coverage_hz": (to_hz(max(low, 0.0)), to_hz(high)), "cross_deflated": cross, "solves": last_solves[0],
                                     "time_factor_s": t_fac, "time_lanczos_s": t_lz})
-            say(f"window {len(info['windows'])}: {k} modes around {to_hz(shift):.3f} Hz ({int(defl.shape[1])} deflated, "
-                f"{j0} found again), covering {to_hz(max(low, 0.0)):.3f}-{to_hz(high):.3f} Hz ({last_solves[0]} solves, {t_lz:.1f} s)")
+            say(f"window {len(info['windows'])}: {k} modes around {to_hz(shift):.3f} Hz ({n_defl} deflated, "
+                f"{j0 + values.size - j1} found again), covering {to_hz(max(low, 0.0)):.3f}-{to_hz(high):.3f} Hz "
+                f"({last_solves[0]} solves, {t_lz:.1f} s)")
             del vectors
             top = high
             last_shift = shift
-            if complete(n_known + int(np.sum(new_values < lam_c)), new_values):
+            if use_top and top >= low_t:  # the gap is closed
+                check_total(n_known + new_values.size)
+                store.append(new_values, va)
+                n_known += new_values.size
+                seam_tail = np.array(va[:, max(0, va.shape[1] - 8) :] if va.shape[1] else defl[:, max(0, defl.shape[1] - 8) :], order="F")
+                del va
+                break
+            if not use_top and complete(n_known + int(np.sum(new_values < lam_c)), new_values):
                 keep = n_c - n_known + (1 if include_first_above else 0)
                 store.append(new_values[:keep], va[:, :keep])
                 n_known += keep
@@ -551,6 +748,23 @@ def free_free_modes_sliced(
             del defl, va
             defl, defl_values = nxt, np.concatenate(parts_v)
         del defl
+    if use_top:
+        # the top window's modes join the others; the seam between the two stretches is checked
+        # for M-orthogonality (the closing window was projected against the top window's lowest
+        # vectors; a bottom window that reached the top window's coverage was not)
+        d_up = min(8, upper_values.size)
+        first = upper.columns(0, d_up)
+        cross = 0.0
+        if seam_tail.shape[1] and d_up:
+            cross = float(np.max(np.abs(seam_tail.T @ (M @ first))))
+            if cross > orthogonality_tolerance:
+                first -= seam_tail @ (seam_tail.T @ (M @ first))
+                _m_normalise(first, M)
+        info["max_seam_cross_orthogonality"] = max(info["max_seam_cross_orthogonality"], cross)
+        del seam_tail, head
+        store.extend(upper, replace_first=first)
+        del first
+        top = max(top, lam_c)
     info["time_total_s"] = time.perf_counter() - t0
     accepted, phi = store.result()
     # Sturm checks: at each factorised shift with positive value, the accepted eigenvalues
