@@ -29,6 +29,10 @@ Each case reports wall time (count + factorisation + Lanczos, mesh and assembly 
 apart), peak memory of the whole child (assembly included) and per phase (VmHWM reset through
 ``/proc/self/clear_refs`` before the count, the factorisation and the Lanczos run), modes found below the
 cutoff, and the largest relative frequency difference from the first direct solver of that size.
+The ``sliced`` case appends to each of the solver's progress lines (every factorisation and every
+window) the resident memory then (VmRSS) and the peak since the line before (VmHWM, reset after
+each line), so a window whose arrays grow shows by line; the JSON record keeps them
+(``memory_trace``).
 The slope is the least-squares exponent p of time ~ nodes^p over the sizes a solver ran. The
 ``sliced`` table adds the windows, factorisations, factor solves, CPU time, the load average at
 the start and end of the case and where the memory goes.
@@ -121,7 +125,15 @@ def run_case(nodes: int, solver: str, cutoff: float, n_modes: int | None, out: P
         pencil = ShiftedPencil(K, M, solver="pardiso")
         del K  # only its upper triangle (in the pencil) is needed from here on
         rec["time_pencil_s"] = time.perf_counter() - t1
-        say = lambda m: print(f"[sliced] {m}", file=sys.stderr, flush=True)  # noqa: E731
+        trace: list = []  # per progress line: resident memory now and the peak since the line before
+
+        def say(m):
+            # VmRSS now (the window's arrays mostly freed again) and VmHWM since the previous line
+            # (the peak of the factorisation or Lanczos run it reports), then VmHWM reset
+            rss, hwm = _vm("VmRSS"), _vm("VmHWM")
+            trace.append({"line": m, "rss_gb": rss, "peak_gb": hwm})
+            print(f"[sliced] {m} | RSS {rss:.2f} GiB, peak since the last line {hwm:.2f} GiB", file=sys.stderr, flush=True)
+            _reset_peak()
         f, phi, info = free_free_modes_sliced(pencil, M, cutoff, solver="pardiso", tol=tol, memory_bytes=budget_gb * 2**30,
                                               out_of_core=True, progress=say, **({} if top_window is None else {"top_window": top_window}))
         t4 = time.perf_counter()
@@ -138,7 +150,8 @@ def run_case(nodes: int, solver: str, cutoff: float, n_modes: int | None, out: P
             max_seam_cross=info["max_seam_cross_orthogonality"], factor_nonzeros=info.get("factor_nonzeros"),
             factor_values_gb=8.0 * info.get("factor_nonzeros", 0) / 2**30, pardiso_memory_gb=info.get("pardiso_memory_gb"),
             pencil_gb=info["pencil_gb"], window_arrays_gb=max(8.0 * (w["ncv"] + w["k"] + w.get("deflated", 0)) * n_dof for w in windows) / 2**30,
-            modes_gb=8.0 * n_dof * below / 2**30, peak_gb_lanczos=_vm("VmHWM"), memory_budget_gb=budget_gb, tol=tol,
+            modes_gb=8.0 * n_dof * below / 2**30, memory_budget_gb=budget_gb, tol=tol, memory_trace=trace,
+            peak_gb_lanczos=max([_vm("VmHWM")] + [t["peak_gb"] for t in trace]),
         )
         del phi
     elif solver in ("superlu", "pardiso"):
