@@ -210,16 +210,19 @@ class _ModeStore:
         for j in range(vectors.shape[1]):
             self._file.write(np.ascontiguousarray(vectors[:, j]).tobytes())
 
-    def _mapped(self) -> np.ndarray:
-        """The columns written so far, read-only (the file flushed and mapped)."""
-        self._file.flush()
-        return np.memmap(self._path, dtype=np.float64, mode="r", shape=(self.n, len(self.values)), order="F")
-
     def columns(self, j0: int, j1: int) -> np.ndarray:
-        """A copy (RAM, Fortran order) of the stored modes j0 .. j1 - 1."""
+        """A copy (RAM, Fortran order) of the stored modes j0 .. j1 - 1. From the file with a plain
+        read (one contiguous stretch: a mode is one column), not through a mapping: a mapping's
+        touched pages count as the process's resident memory until it is unmapped, the page
+        cache of a read does not."""
+        m = max(j1 - j0, 0)
         if self._file is not None:
-            return np.array(self._mapped()[:, j0:j1], order="F")
-        out = np.empty((self.n, max(j1 - j0, 0)), order="F")
+            self._file.flush()
+            if m == 0:
+                return np.empty((self.n, 0), order="F")
+            flat = np.fromfile(self._path, dtype=np.float64, count=self.n * m, offset=8 * self.n * j0)
+            return flat.reshape((self.n, m), order="F")
+        out = np.empty((self.n, m), order="F")
         start = 0
         for b in self._blocks:
             lo, hi = max(j0, start), min(j1, start + b.shape[1])
@@ -230,19 +233,18 @@ class _ModeStore:
 
     def extend(self, other: "_ModeStore", replace_first: np.ndarray | None = None) -> None:
         """Append all of ``other``'s modes (their eigenvalues above this store's), its first
-        columns replaced by ``replace_first``; ``other`` is emptied (its file removed)."""
+        columns replaced by ``replace_first``; ``other`` is emptied (its file removed). Copied 8
+        columns at a time (:meth:`columns`: plain reads, nothing mapped)."""
         import os
 
         m = len(other.values)
-        source = other._mapped() if other._file is not None else None
         first = 0 if replace_first is None else replace_first.shape[1]
         for j0 in range(0, m, 8):
             j1 = min(m, j0 + 8)
-            block = other.columns(j0, j1) if source is None else np.array(source[:, j0:j1], order="F")
+            block = other.columns(j0, j1)
             if j0 < first:
                 block[:, : min(first, j1) - j0] = replace_first[:, j0 : min(first, j1)]
             self.append(np.asarray(other.values[j0:j1]), block)
-        del source
         if other._file is not None:
             other._file.close()
             os.remove(other._path)
