@@ -680,8 +680,14 @@ def free_free_modes_sliced(
                 head = upper.columns(0, d_up)
             deflate = defl
             if head is not None:
+                # the deflated set as one array, the known vectors below and the top window's
+                # lowest as views of it: neither is held a second time beside it during the run
                 take = min(defl.shape[1], d_max - head.shape[1])
-                deflate = np.hstack([defl[:, defl.shape[1] - take :], head]) if take else head
+                deflate = np.empty((n, take + head.shape[1]), order="F")
+                deflate[:, :take] = defl[:, defl.shape[1] - take :]
+                deflate[:, take:] = head
+                defl, head = deflate[:, :take], deflate[:, take:]
+                defl_values = defl_values[defl_values.size - take :]
             for _attempt in range(4):
                 values, vectors, ncv, t_lz = lanczos(shift, k, deflate=deflate)
                 radius = float(np.max(np.abs(values - shift)))
@@ -692,7 +698,6 @@ def free_free_modes_sliced(
                 del vectors
             else:
                 raise FlexcarInputError("spectrum slicing", f"window at {to_hz(shift):.3f} Hz", "a reach down to the covered top")
-            del deflate
             _m_normalise(vectors, M)
             # at or below the covered top: known eigenvalues found again (the lowest: values ascend);
             # from the top window's coverage up: its modes
@@ -704,15 +709,15 @@ def free_free_modes_sliced(
                                         f"{to_hz(shift):.4f} Hz", f"its Sturm count {counts[shift]}", "a window missed or repeated a mode")
             va = vectors[:, j0:j1]
             cross = 0.0
-            known = defl if head is None else np.hstack([defl, head])
-            if known.shape[1] and va.shape[1]:
-                cross = max(float(np.max(np.abs(known.T @ (M @ va[:, c : c + 8])))) for c in range(0, va.shape[1], 8))
-                if cross > orthogonality_tolerance:  # not expected (the run is projected): project again
-                    va -= known @ (known.T @ (M @ va))
+            if deflate.shape[1] and va.shape[1]:  # against the vectors the run was projected against
+                cross = max(float(np.max(np.abs(deflate.T @ (M @ va[:, c : c + 8])))) for c in range(0, va.shape[1], 8))
+                if cross > orthogonality_tolerance:  # not expected (the run is projected): project again,
+                    for c in range(0, va.shape[1], 8):  # 8 columns at a time (no n x k temporaries)
+                        va[:, c : c + 8] -= deflate @ (deflate.T @ (M @ va[:, c : c + 8]))
                     _m_normalise(va, M)
-            del known
+            del deflate
             info["max_seam_cross_orthogonality"] = max(info["max_seam_cross_orthogonality"], cross)
-            n_defl = int(defl.shape[1]) if head is None else int(min(defl.shape[1], d_max - head.shape[1]) + head.shape[1])
+            n_defl = int(defl.shape[1]) + (0 if head is None else int(head.shape[1]))
             info["windows"].append({"shift_hz": to_hz(shift), "count_below_shift": counts[shift], "k": k, "ncv": ncv,
                                     "deflated": n_defl, "found_again": j0 + (values.size - j1),
                                     "coverage_hz": (to_hz(max(low, 0.0)), to_hz(high)), "cross_deflated": cross, "solves": last_solves[0],
