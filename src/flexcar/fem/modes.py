@@ -274,6 +274,22 @@ class _ModeStore:
         return values, out
 
 
+def _release_free_heap() -> None:
+    """Hand the C heap's free memory back to the system (glibc's ``malloc_trim(0)``; nothing
+    elsewhere). A Lanczos run leaves freed n-vectors (one per factor solve: below glibc's largest
+    mmap threshold, 32 MiB, they come from the heap) that the heap keeps; without this, the
+    window at the cutoff left the bottom window's run starting 0.05 GiB higher than the same run
+    with nothing before it (150 k-node carbody, 0.9 M DOF)."""
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        libc.malloc_trim(0)
+    except (OSError, AttributeError, TypeError):
+        pass
+
+
 def _m_normalise(phi: np.ndarray, M: sp.spmatrix) -> None:
     """phi^T M phi = 1 per column, in place and in chunks of 8 columns (no n x k temporary)."""
     for j in range(0, phi.shape[1], 8):
@@ -550,6 +566,7 @@ def free_free_modes_sliced(
         upper.append(values[:keep], vectors[:, :keep])
         upper_values = values[:keep].copy()
         del vectors
+        _release_free_heap()  # the run's freed vectors, before the bottom window's factorisation and run
         info["windows"].append({"shift_hz": f_c, "count_below_shift": n_c, "k": k_top, "ncv": ncv, "deflated": 0, "found_again": 0,
                                 "coverage_hz": (to_hz(max(low_t, 0.0)), to_hz(lam_c + radius)), "solves": last_solves[0],
                                 "time_factor_s": 0.0, "factor": "the count's", "time_lanczos_s": t_lz})
@@ -726,6 +743,7 @@ def free_free_modes_sliced(
                 f"{j0 + values.size - j1} found again), covering {to_hz(max(low, 0.0)):.3f}-{to_hz(high):.3f} Hz "
                 f"({last_solves[0]} solves, {t_lz:.1f} s)")
             del vectors
+            _release_free_heap()
             top = high
             last_shift = shift
             if use_top and top >= low_t:  # the gap is closed
