@@ -210,16 +210,19 @@ class _ModeStore:
         for j in range(vectors.shape[1]):
             self._file.write(np.ascontiguousarray(vectors[:, j]).tobytes())
 
-    def _mapped(self) -> np.ndarray:
-        """The columns written so far, read-only (the file flushed and mapped)."""
-        self._file.flush()
-        return np.memmap(self._path, dtype=np.float64, mode="r", shape=(self.n, len(self.values)), order="F")
-
     def columns(self, j0: int, j1: int) -> np.ndarray:
-        """A copy (RAM, Fortran order) of the stored modes j0 .. j1 - 1."""
+        """A copy (RAM, Fortran order) of the stored modes j0 .. j1 - 1. From the file with a plain
+        read (one contiguous stretch: a mode is one column), not through a mapping: a mapping's
+        touched pages count as the process's resident memory until it is unmapped, the page
+        cache of a read does not."""
+        m = max(j1 - j0, 0)
         if self._file is not None:
-            return np.array(self._mapped()[:, j0:j1], order="F")
-        out = np.empty((self.n, max(j1 - j0, 0)), order="F")
+            self._file.flush()
+            if m == 0:
+                return np.empty((self.n, 0), order="F")
+            flat = np.fromfile(self._path, dtype=np.float64, count=self.n * m, offset=8 * self.n * j0)
+            return flat.reshape((self.n, m), order="F")
+        out = np.empty((self.n, m), order="F")
         start = 0
         for b in self._blocks:
             lo, hi = max(j0, start), min(j1, start + b.shape[1])
@@ -230,19 +233,18 @@ class _ModeStore:
 
     def extend(self, other: "_ModeStore", replace_first: np.ndarray | None = None) -> None:
         """Append all of ``other``'s modes (their eigenvalues above this store's), its first
-        columns replaced by ``replace_first``; ``other`` is emptied (its file removed)."""
+        columns replaced by ``replace_first``; ``other`` is emptied (its file removed). Copied 8
+        columns at a time (:meth:`columns`: plain reads, nothing mapped)."""
         import os
 
         m = len(other.values)
-        source = other._mapped() if other._file is not None else None
         first = 0 if replace_first is None else replace_first.shape[1]
         for j0 in range(0, m, 8):
             j1 = min(m, j0 + 8)
-            block = other.columns(j0, j1) if source is None else np.array(source[:, j0:j1], order="F")
+            block = other.columns(j0, j1)
             if j0 < first:
                 block[:, : min(first, j1) - j0] = replace_first[:, j0 : min(first, j1)]
             self.append(np.asarray(other.values[j0:j1]), block)
-        del source
         if other._file is not None:
             other._file.close()
             os.remove(other._path)
@@ -270,6 +272,22 @@ class _ModeStore:
         os.remove(self._path)
         os.rmdir(self._dir)
         return values, out
+
+
+def _release_free_heap() -> None:
+    """Hand the C heap's free memory back to the system (glibc's ``malloc_trim(0)``; nothing
+    elsewhere). A Lanczos run leaves freed n-vectors (one per factor solve: below glibc's largest
+    mmap threshold, 32 MiB, they come from the heap) that the heap keeps; without this, the
+    window at the cutoff left the bottom window's run starting 0.05 GiB higher than the same run
+    with nothing before it (150 k-node carbody, 0.9 M DOF)."""
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        libc.malloc_trim(0)
+    except (OSError, AttributeError, TypeError):
+        pass
 
 
 def _m_normalise(phi: np.ndarray, M: sp.spmatrix) -> None:
@@ -548,6 +566,7 @@ def free_free_modes_sliced(
         upper.append(values[:keep], vectors[:, :keep])
         upper_values = values[:keep].copy()
         del vectors
+        _release_free_heap()  # the run's freed vectors, before the bottom window's factorisation and run
         info["windows"].append({"shift_hz": f_c, "count_below_shift": n_c, "k": k_top, "ncv": ncv, "deflated": 0, "found_again": 0,
                                 "coverage_hz": (to_hz(max(low_t, 0.0)), to_hz(lam_c + radius)), "solves": last_solves[0],
                                 "time_factor_s": 0.0, "factor": "the count's", "time_lanczos_s": t_lz})
@@ -678,8 +697,14 @@ def free_free_modes_sliced(
                 head = upper.columns(0, d_up)
             deflate = defl
             if head is not None:
+                # the deflated set as one array, the known vectors below and the top window's
+                # lowest as views of it: neither is held a second time beside it during the run
                 take = min(defl.shape[1], d_max - head.shape[1])
-                deflate = np.hstack([defl[:, defl.shape[1] - take :], head]) if take else head
+                deflate = np.empty((n, take + head.shape[1]), order="F")
+                deflate[:, :take] = defl[:, defl.shape[1] - take :]
+                deflate[:, take:] = head
+                defl, head = deflate[:, :take], deflate[:, take:]
+                defl_values = defl_values[defl_values.size - take :]
             for _attempt in range(4):
                 values, vectors, ncv, t_lz = lanczos(shift, k, deflate=deflate)
                 radius = float(np.max(np.abs(values - shift)))
@@ -690,7 +715,6 @@ def free_free_modes_sliced(
                 del vectors
             else:
                 raise FlexcarInputError("spectrum slicing", f"window at {to_hz(shift):.3f} Hz", "a reach down to the covered top")
-            del deflate
             _m_normalise(vectors, M)
             # at or below the covered top: known eigenvalues found again (the lowest: values ascend);
             # from the top window's coverage up: its modes
@@ -702,15 +726,15 @@ def free_free_modes_sliced(
                                         f"{to_hz(shift):.4f} Hz", f"its Sturm count {counts[shift]}", "a window missed or repeated a mode")
             va = vectors[:, j0:j1]
             cross = 0.0
-            known = defl if head is None else np.hstack([defl, head])
-            if known.shape[1] and va.shape[1]:
-                cross = max(float(np.max(np.abs(known.T @ (M @ va[:, c : c + 8])))) for c in range(0, va.shape[1], 8))
-                if cross > orthogonality_tolerance:  # not expected (the run is projected): project again
-                    va -= known @ (known.T @ (M @ va))
+            if deflate.shape[1] and va.shape[1]:  # against the vectors the run was projected against
+                cross = max(float(np.max(np.abs(deflate.T @ (M @ va[:, c : c + 8])))) for c in range(0, va.shape[1], 8))
+                if cross > orthogonality_tolerance:  # not expected (the run is projected): project again,
+                    for c in range(0, va.shape[1], 8):  # 8 columns at a time (no n x k temporaries)
+                        va[:, c : c + 8] -= deflate @ (deflate.T @ (M @ va[:, c : c + 8]))
                     _m_normalise(va, M)
-            del known
+            del deflate
             info["max_seam_cross_orthogonality"] = max(info["max_seam_cross_orthogonality"], cross)
-            n_defl = int(defl.shape[1]) if head is None else int(min(defl.shape[1], d_max - head.shape[1]) + head.shape[1])
+            n_defl = int(defl.shape[1]) + (0 if head is None else int(head.shape[1]))
             info["windows"].append({"shift_hz": to_hz(shift), "count_below_shift": counts[shift], "k": k, "ncv": ncv,
                                     "deflated": n_defl, "found_again": j0 + (values.size - j1),
                                     "coverage_hz": (to_hz(max(low, 0.0)), to_hz(high)), "cross_deflated": cross, "solves": last_solves[0],
@@ -719,6 +743,7 @@ def free_free_modes_sliced(
                 f"{j0 + values.size - j1} found again), covering {to_hz(max(low, 0.0)):.3f}-{to_hz(high):.3f} Hz "
                 f"({last_solves[0]} solves, {t_lz:.1f} s)")
             del vectors
+            _release_free_heap()
             top = high
             last_shift = shift
             if use_top and top >= low_t:  # the gap is closed
