@@ -325,3 +325,58 @@ def test_floor_plate_sensitivity_device_sees_less_modal_mass_on_the_floor_plate(
     rows = result.rows()
     assert rows[0][0].startswith("first vertical bending") and all(len(r) == len(study.TABLE_HEADER) for r in rows)
     assert not any(r[0].startswith("Table 4") for r in rows)  # no time domain asked for
+
+
+def test_user_shell_carbody_end_to_end_keeps_the_configured_mass_where_the_mesh_puts_it(tmp_path):
+    """The user-mesh example end to end on a coarse mesh (0.5 m elements, about 2 k nodes; about
+    10 s): mesh file and config written, ``flexcar reduce``'s pipeline, the vehicle on the body.
+
+    Independent numbers, from the two written files alone (the mesh read back with meshio, the
+    config with tomllib): every quad is planar (tube quads are rectangles between two x lines,
+    end-wall quads lie in x = const), so its area and centroid are those of its two triangles.
+    The structural mass is sum rho_p t_p A_e per part; mass.total's rest is spread in proportion
+    to area (what ``[mass] total`` promises). The body's mass must equal mass.total and its centre
+    of mass the mass-weighted centroid of the quads: a consistent bilinear mass matrix integrates
+    the element's mass and first moment exactly, so only round-off is left (1e-9 relative, 1e-9
+    of the car's length for the position). The vehicle's connection points are the config's.
+
+    Regression: the full model's lowest elastic frequency on this mesh, 6.049301 Hz (the uncalibrated
+    thin-walled tube; it moves with the carbody set's geometry, openings, wall data, material or
+    mass.total, which the shell model reads, and with the shell element), 1e-6 for the
+    eigen-solver's round-off across machines; set when the example was written."""
+    import tomllib
+
+    import meshio
+
+    study = load_study("user_shell_carbody")
+    result = study.main(out=tmp_path / "user", element_size=0.5, duration=6.0, progress=False)
+    mesh = meshio.read(result.mesh_file)
+    config = tomllib.loads(result.config_file.read_text())
+    points, quads = mesh.points, mesh.cells_dict["quad"]
+    a, b, c, d = (points[quads[:, i]] for i in range(4))
+    area_abc = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    area_acd = 0.5 * np.linalg.norm(np.cross(c - a, d - a), axis=1)
+    area = area_abc + area_acd
+    centroid = ((a + b + c) * area_abc[:, None] + (a + c + d) * area_acd[:, None]) / (3.0 * area[:, None])
+    per_area = np.zeros(len(quads))
+    for part, sets in mesh.cell_sets_dict.items():  # element set -> {cell type: cell indices}
+        shell = config["shell"]["parts"][part]
+        per_area[sets["quad"]] = shell["density"] * shell["thickness"]
+    assert np.all(per_area > 0)  # every quad in one of the four sets
+    total = config["mass"]["total"]
+    per_area += (total - float(per_area @ area)) / area.sum()
+    expected_center = (per_area * area) @ centroid / total
+    assert result.body_mass_kg == pytest.approx(total, rel=1e-9)
+    np.testing.assert_allclose(result.body_center_of_mass_m, expected_center, rtol=0, atol=1e-9 * 24.5)
+    from flexcar.fem.reduced_body import load_reduced_carbody
+
+    body = load_reduced_carbody(result.body_file)
+    placed = {**body.interface_points, **body.sensor_points}
+    assert set(placed) == set(config["interfaces"])
+    for name, values in config["interfaces"].items():
+        np.testing.assert_allclose(placed[name], values["point"], atol=1e-12)
+    assert result.reduce_report["max_error_below_band"] < 1e-6
+    for direction in ("lateral", "vertical"):
+        values = [result.ride["sperling"][direction][p] for p in ("leading", "middle", "rear")]
+        assert all(0.5 < v < 5.0 for v in values)  # Sperling's scale: 1 very good .. 4.5 unfit
+    assert result.reduce_report["full_frequencies_hz"][0] == pytest.approx(6.049301, rel=1e-6)
