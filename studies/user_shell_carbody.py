@@ -33,9 +33,10 @@ holds two node lines in x and in y (an input error otherwise: a patch must carry
 Sensors: the carbody set's sensor positions moved to the nearest node of the floor (or of the
 floor-to-side-wall corner for the side-sill companion), zero-size patches.
 
-Written to ``--out``: the two input files, ``body.npz``, ``summary.json`` (the reduction check,
-the body's rigid-body data and the ride indices) and ``reduction_check.png`` (the reduced body's
-free-free frequencies against the full model's).
+:func:`main` writes the two input files and ``body.npz`` to ``--out``; run as a script, it also
+writes ``summary.json`` there (the reduction check, the body's rigid-body data and the ride
+indices) and ``reduction_check.png`` (the reduced body's free-free frequencies against the full
+model's). Element sizes up to :data:`MAX_ELEMENT_SIZE_M` (coarser, the widened patches overlap).
 
 :func:`main` computes and returns a :class:`UserCarbodyResult`; nothing is computed on import.
 """
@@ -46,6 +47,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+#: largest element size the example takes: above it the widened pivot and air-spring patches
+#: (on the centre line and 1.23 m off it, at the same x) reach into each other
+MAX_ELEMENT_SIZE_M = 0.6
+
 
 @dataclass
 class UserCarbodyResult:
@@ -80,16 +86,18 @@ def write_user_files(folder: Path, element_size: float = 0.3, params=None) -> tu
     Returns the two paths and the node count."""
     import meshio
 
+    from flexcar.errors import check_range
     from flexcar.fem.interfaces import INTERFACE_NAMES, SENSOR_NAMES
     from flexcar.fem.shell_carbody import build_shell_carbody
     from flexcar.params import load_parameter_set
 
+    check_range("element_size", element_size, 0.005, MAX_ELEMENT_SIZE_M, unit="m")
     params = params if params is not None else load_parameter_set("carbody")
     mesh, config = build_shell_carbody(element_size, params)
     block = mesh.blocks[0]
     points = mesh.points.copy()
     floor = block.cells[block.cell_part == "floor"].ravel()
-    floor_z = float(points[floor, 2].mean())
+    floor_z = float(points[floor[0], 2])  # the floor is one plane: every floor node has this z
     points[:, 2] -= floor_z  # floor mid-surface -> the carbody frame's seat plane z = 0
     folder.mkdir(parents=True, exist_ok=True)
     mesh_file = folder / "carbody.inp"
@@ -164,7 +172,7 @@ if __name__ == "__main__":
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="results/user_shell_carbody")
-    parser.add_argument("--element-size", type=float, default=0.3)
+    parser.add_argument("--element-size", type=float, default=0.3, help=f"m, at most {MAX_ELEMENT_SIZE_M}")
     parser.add_argument("--duration", type=float, default=6.0)
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()

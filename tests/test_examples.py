@@ -335,10 +335,15 @@ def test_user_shell_carbody_end_to_end_keeps_the_configured_mass_where_the_mesh_
     config with tomllib): every quad is planar (tube quads are rectangles between two x lines,
     end-wall quads lie in x = const), so its area and centroid are those of its two triangles.
     The structural mass is sum rho_p t_p A_e per part; mass.total's rest is spread in proportion
-    to area (what ``[mass] total`` promises). The body's mass must equal mass.total and its centre
-    of mass the mass-weighted centroid of the quads: a consistent bilinear mass matrix integrates
-    the element's mass and first moment exactly, so only round-off is left (1e-9 relative, 1e-9
-    of the car's length for the position). The vehicle's connection points are the config's.
+    to area (what ``[mass] total`` promises). The body's mass must equal mass.total (which fixes
+    only the sum), its centre of mass the mass-weighted centroid of the quads (by symmetry only
+    its height says anything) and its inertia about the origin the exact integral of
+    rho_A (|r|^2 I - r r^T) over the triangles (the edge-midpoint rule is exact for quadratics)
+    plus the shells' rotary inertia rho t^3 / 12 per area on all three rotations: a consistent
+    bilinear mass matrix integrates mass, first and second moments exactly, so only round-off is
+    left (1e-9 relative; 1e-9 of the car's length for the position). The inertia depends on which
+    set each quad is in and on each part's thickness and density. The vehicle's connection points
+    and sensors are the config's, on the floor mid-surface z = 0.
 
     Regression: the full model's lowest elastic frequency on this mesh, 6.049301 Hz (the uncalibrated
     thin-walled tube; it moves with the carbody set's geometry, openings, wall data, material or
@@ -359,22 +364,32 @@ def test_user_shell_carbody_end_to_end_keeps_the_configured_mass_where_the_mesh_
     area = area_abc + area_acd
     centroid = ((a + b + c) * area_abc[:, None] + (a + c + d) * area_acd[:, None]) / (3.0 * area[:, None])
     per_area = np.zeros(len(quads))
+    rotary_per_area = np.zeros(len(quads))
     for part, sets in mesh.cell_sets_dict.items():  # element set -> {cell type: cell indices}
         shell = config["shell"]["parts"][part]
         per_area[sets["quad"]] = shell["density"] * shell["thickness"]
+        rotary_per_area[sets["quad"]] = shell["density"] * shell["thickness"] ** 3 / 12.0
     assert np.all(per_area > 0)  # every quad in one of the four sets
     total = config["mass"]["total"]
     per_area += (total - float(per_area @ area)) / area.sum()
     expected_center = (per_area * area) @ centroid / total
-    assert result.body_mass_kg == pytest.approx(total, rel=1e-9)
-    np.testing.assert_allclose(result.body_center_of_mass_m, expected_center, rtol=0, atol=1e-9 * 24.5)
+    second_moment = np.zeros((3, 3))  # sum of rho_A * integral of r r^T dA
+    for p, q, r, tri_area in ((a, b, c, area_abc), (a, c, d, area_acd)):
+        for mid in (0.5 * (p + q), 0.5 * (q + r), 0.5 * (r + p)):
+            second_moment += np.einsum("e,ei,ej->ij", per_area * tri_area / 3.0, mid, mid)
+    expected_inertia = np.trace(second_moment) * np.eye(3) - second_moment + float(rotary_per_area @ area) * np.eye(3)
     from flexcar.fem.reduced_body import load_reduced_carbody
 
     body = load_reduced_carbody(result.body_file)
+    assert result.body_mass_kg == pytest.approx(total, rel=1e-9)
+    np.testing.assert_allclose(result.body_center_of_mass_m, expected_center, rtol=0, atol=1e-9 * 24.5)
+    assert expected_center[2] > 0.5  # the roof weighs: the centre of mass lies well above the floor
+    np.testing.assert_allclose(body.inertia_about_origin, expected_inertia, rtol=0, atol=1e-9 * np.abs(expected_inertia).max())
     placed = {**body.interface_points, **body.sensor_points}
     assert set(placed) == set(config["interfaces"])
     for name, values in config["interfaces"].items():
         np.testing.assert_allclose(placed[name], values["point"], atol=1e-12)
+        assert values["point"][2] == 0.0
     assert result.reduce_report["max_error_below_band"] < 1e-6
     for direction in ("lateral", "vertical"):
         values = [result.ride["sperling"][direction][p] for p in ("leading", "middle", "rear")]

@@ -240,12 +240,12 @@ def test_generated_members_carry_their_section_stiffness(coarse):
     ("seats", "y", [-0.3, 1.55]), ("seats", "y", [0.0, 1.55]),
     ("underfloor_equipment", "x", [-1.0, 6.0]), ("underfloor_equipment", "x", [0.0, 6.0]),
 ])
-def test_a_mirrored_item_must_lie_on_one_side_of_its_mirror_plane(item, axis, box_range):
+def test_a_mirrored_item_must_lie_off_its_mirror_plane_on_the_positive_side(item, axis, box_range):
     """A mirrored item whose box reaches its mirror plane would share nodes with its copy: an input
     error naming the range (boxes are closed: one from 0 shares the plane's nodes)."""
     from flexcar.errors import FlexcarInputError
     from flexcar.fem.nonstructural_mass import mass_items
 
     assert PS[f"mass.items.{item}.mirrored_{axis}"] is True
-    with pytest.raises(FlexcarInputError, match=f"mass.items.{item}.{axis}_range"):
+    with pytest.raises(FlexcarInputError, match=f"mass.items.{item}.{axis}_range.*would share nodes"):
         mass_items(PS.with_overrides({f"mass.items.{item}.{axis}_range": box_range}))
