@@ -184,7 +184,7 @@ def free_free_basis(
     timings = {"eigen_solve": time.perf_counter() - t0}
     basis = ReductionBasis(
         method="free-free",
-        mode_basis=np.ascontiguousarray(vectors),
+        mode_basis=np.ascontiguousarray(vectors) if not axes else None,  # with shapes: built once below
         n_static_modes=0,
         n_dynamic_modes=int(freqs.size),
         reference_frequencies_hz=freqs,
@@ -195,7 +195,15 @@ def free_free_basis(
             raise FlexcarInputError("static correction", axes, "node coordinates and interface patches")
         correction = static_correction_shapes(stiffness, mass, node_coordinates, static_correction_patches, vectors,
                                               factor, (2.0 * np.pi * shift_hz) ** 2, axes=axes, progress=progress)
-        basis.mode_basis = np.ascontiguousarray(np.hstack([vectors, correction.shapes]))
+        if hasattr(factor, "release"):  # PARDISO's factor (GBs for a large shell model) is not needed any more
+            factor.release()
+        del factor
+        # modes and shapes written once into one array (no copy of the modes beside it)
+        n_kept = vectors.shape[1]
+        combined = np.empty((vectors.shape[0], n_kept + correction.shapes.shape[1]))
+        combined[:, :n_kept] = vectors
+        combined[:, n_kept:] = correction.shapes
+        basis.mode_basis = combined
         basis.n_static_correction = int(correction.shapes.shape[1])
         basis.static_correction_frequencies_hz = correction.frequencies_hz
         basis.static_correction_labels = correction.load_labels

@@ -130,14 +130,21 @@ def residual_attachment_shapes(
     if shift <= 0.0:
         raise FlexcarInputError("shift", shift, "> 0 (factor of K + shift M)")
     rigid = _m_orthonormal(rigid_body_fields(node_coordinates, stiffness.shape[0]), mass)
-    v = np.hstack([rigid, np.asarray(kept_modes, dtype=float)])
-    mv = np.asarray(mass @ v)
+    # V = [rigid, kept] is never formed, nor M V: for a 3.6 M-DOF shell model with 110 kept modes
+    # each would be another 3 GB beside the factor. The two sets are M-orthogonal to each other
+    # (free-free elastic modes are M-orthogonal to the rigid-body fields), so the projection onto
+    # V is the sum of the projections onto each, and M symmetric gives (M V)^T x = V^T (M x).
+    bases = [rigid] + ([kept_modes] if np.asarray(kept_modes).shape[1] else [])
 
-    def purify(x):  # remove the rigid-body and kept-mode parts (M-orthogonal projection)
-        return x - v @ (mv.T @ x)
+    def share(x):  # V V^T M x: the rigid-body and kept-mode parts of x (M-orthogonal projection)
+        mx = np.asarray(mass @ x)
+        return sum(basis @ (basis.T @ mx) for basis in bases)
+
+    def purify(x):
+        return x - share(x)
 
     b = np.asarray(loads, dtype=float)
-    b = b - mv @ (v.T @ b)  # f - M V V^T f: the inertia-relieved load without the kept modes' share
+    b = b - np.asarray(mass @ sum(basis @ (basis.T @ b) for basis in bases))  # f - M V V^T f: the inertia-relieved load
     x = purify(factor.solve(b))
     solves, change, previous, error = 1, np.inf, None, np.inf
     while solves < max_solves:
