@@ -280,10 +280,24 @@ def hurty_craig_bampton_basis(
     )
 
 
-def reduced_matrices(basis: np.ndarray, stiffness: sp.spmatrix, mass: sp.spmatrix) -> tuple[np.ndarray, np.ndarray]:
-    """Galerkin projection K_r = Psi^T K Psi, M_r = Psi^T M Psi (symmetrised against round-off)."""
-    k_r = basis.T @ (stiffness @ basis)
-    m_r = basis.T @ (mass @ basis)
+def reduced_matrices(basis: np.ndarray, stiffness: sp.spmatrix, mass: sp.spmatrix,
+                     leading: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Galerkin projection K_r = Psi^T K Psi, M_r = Psi^T M Psi (symmetrised against round-off),
+    Psi = [leading, basis] (``leading``, e.g. the rigid-body fields, taken as the first columns
+    without forming Psi). Formed 16 columns at a time, so that neither Psi nor K Psi and M Psi
+    (each GBs for a large shell model) are held whole beside ``basis``."""
+    parts = ([np.asarray(leading, dtype=float)] if leading is not None else []) + [basis]
+    blocks = [(part, j) for part in parts for j in range(0, part.shape[1], 16)]
+    n_columns = sum(part.shape[1] for part in parts)
+    k_r, m_r = np.empty((n_columns, n_columns)), np.empty((n_columns, n_columns))
+    column = 0
+    for part, j in blocks:
+        block = part[:, j:j + 16]
+        width = block.shape[1]
+        for matrix, out in ((stiffness, k_r), (mass, m_r)):
+            product = np.asarray(matrix @ block)
+            out[:, column:column + width] = np.vstack([p.T @ product for p in parts])
+        column += width
     return 0.5 * (k_r + k_r.T), 0.5 * (m_r + m_r.T)
 
 
@@ -315,8 +329,7 @@ def reduced_free_free_frequencies_hz(
     basis: np.ndarray, stiffness: sp.spmatrix, mass: sp.spmatrix, node_coordinates: np.ndarray
 ) -> np.ndarray:
     """Elastic free-free frequencies of the reduced floating body (see :func:`reduced_free_free_modes`)."""
-    ritz = np.hstack([rigid_body_fields(node_coordinates, stiffness.shape[0]), basis])
-    k_r, m_r = reduced_matrices(ritz, stiffness, mass)
+    k_r, m_r = reduced_matrices(basis, stiffness, mass, leading=rigid_body_fields(node_coordinates, stiffness.shape[0]))
     scale = 1.0 / np.sqrt(np.diag(m_r))
     values = sla.eigh(k_r * np.outer(scale, scale), m_r * np.outer(scale, scale), eigvals_only=True)
     return np.sqrt(np.abs(np.sort(values)[6:])) / (2.0 * np.pi)

@@ -259,7 +259,7 @@ def apply_6dof_projection(cms, basis: np.ndarray, stiffness: sp.spmatrix, mass: 
     if hasattr(cms, "massMatrixFFRFreduced"):
         cms.massMatrixFFRFreduced[cms.nODE2rigid:, cms.nODE2rigid:] = m_r
     r6 = rigid_body_modes_6dof(np.asarray(node_coordinates, dtype=float))
-    coupling = r6.T @ (mass @ basis)  # (6, n_modes)
+    coupling = np.asarray(mass @ r6).T @ basis  # (6, n_modes): R6^T M Psi without an n x n_modes M Psi
     cms.mPhitTPsi = np.ascontiguousarray(coupling[:3])
     cms.mXRefTildePsi = np.ascontiguousarray(-coupling[3:])
     # rigid-body invariants from the 6-DOF rigid mass matrix P = R6^T M6 R6 (read as in
