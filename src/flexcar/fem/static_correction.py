@@ -64,6 +64,9 @@ __all__ = [
 ]
 
 AXES = "xyz"
+#: loads solved together in the residual-flexibility iteration (one interface's three axes, two
+#: interfaces): its work arrays are n x LOAD_BLOCK, a few hundred MB at 3.6 M DOF
+LOAD_BLOCK = 6
 
 
 def parse_axes(axes: str, parameter: str = "static_correction_axes") -> str:
@@ -143,21 +146,30 @@ def residual_attachment_shapes(
     def purify(x):
         return x - share(x)
 
-    b = np.asarray(loads, dtype=float)
-    b = b - np.asarray(mass @ sum(basis @ (basis.T @ b) for basis in bases))  # f - M V V^T f: the inertia-relieved load
-    x = purify(factor.solve(b))
-    solves, change, previous, error = 1, np.inf, None, np.inf
-    while solves < max_solves:
-        x_new = purify(factor.solve(b + shift * np.asarray(mass @ x)))
-        solves += 1
-        change = float(np.max(np.linalg.norm(x_new - x, axis=0) / np.maximum(np.linalg.norm(x_new, axis=0), 1e-300)))
-        x = x_new
-        # the error shrinks geometrically by q = s / (omega^2 + s) per solve, so the error left in
-        # x is about q * change with q estimated from two successive changes
-        error = np.inf if previous is None else change * min(1.0, change / max(previous, 1e-300))
-        previous = change
-        if error < tolerance:
-            break
+    loads = np.asarray(loads, dtype=float)
+    x_all = np.empty_like(loads)
+    solves_max, change_max, error_max = 0, 0.0, 0.0
+    # the loads a few at a time: each column's iteration is independent, and the n x width work
+    # arrays (iterate, its product with M, the right-hand side, the solve's result) stay small
+    for start in range(0, loads.shape[1], LOAD_BLOCK):
+        b = loads[:, start:start + LOAD_BLOCK]
+        b = b - np.asarray(mass @ sum(basis @ (basis.T @ b) for basis in bases))  # f - M V V^T f: the inertia-relieved load
+        x = purify(factor.solve(b))
+        solves, change, previous, error = 1, np.inf, None, np.inf
+        while solves < max_solves:
+            x_new = purify(factor.solve(b + shift * np.asarray(mass @ x)))
+            solves += 1
+            change = float(np.max(np.linalg.norm(x_new - x, axis=0) / np.maximum(np.linalg.norm(x_new, axis=0), 1e-300)))
+            x = x_new
+            # the error shrinks geometrically by q = s / (omega^2 + s) per solve, so the error left in
+            # x is about q * change with q estimated from two successive changes
+            error = np.inf if previous is None else change * min(1.0, change / max(previous, 1e-300))
+            previous = change
+            if error < tolerance:
+                break
+        x_all[:, start:start + LOAD_BLOCK] = x
+        solves_max, change_max, error_max = max(solves_max, solves), max(change_max, change), max(error_max, error)
+    x, solves, change, error = x_all, solves_max, change_max, error_max
     if not error < tolerance:
         import warnings
 
