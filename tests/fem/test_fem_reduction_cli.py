@@ -116,3 +116,29 @@ def test_reduce_with_static_correction_appends_the_shapes(user_mesh, tmp_path, c
                "--reduction", str(tmp_path / "bad.toml"), "--output", str(tmp_path / "bad.npz")])
     err = [line for line in capsys.readouterr().err.splitlines() if "error" in line]
     assert rc == 2 and len(err) == 1 and "reduction.static_correction_axes" in err[0]
+
+
+def test_reduce_window_memory_reaches_the_band_solver_and_bad_values_are_one_line(user_mesh, tmp_path, capsys, monkeypatch):
+    """``--window-memory-gb`` is the band solver's budget for one Lanczos window (GiB, 2^30 bytes);
+    a value outside 0.01-1024 GiB is one error line naming the option, before any work."""
+    import flexcar.fem.modes as modes
+
+    budgets = []
+    band_solver = modes.free_free_modes_sliced
+
+    def spy(*args, **kwargs):
+        budgets.append(kwargs["memory_bytes"])
+        return band_solver(*args, **kwargs)
+
+    monkeypatch.setattr(modes, "free_free_modes_sliced", spy)
+    common = ["reduce", "--mesh", str(user_mesh / "car.vtu"), "--config", str(user_mesh / "car.toml"),
+              "--reduction", str(user_mesh / "reduction.toml"), "--no-mode-shapes", "--json"]
+    assert main(common + ["--output", str(tmp_path / "a.npz"), "--window-memory-gb", "0.05"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["within_1_percent"] and budgets == [0.05 * 2**30]
+    for bad in ("0", "-1", "nan", "2000"):
+        assert main(common + ["--output", str(tmp_path / "b.npz"), "--window-memory-gb", bad]) == 2
+        captured = capsys.readouterr()
+        lines = captured.err.strip().splitlines()
+        assert captured.out == "" and len(lines) == 1 and "--window-memory-gb" in lines[0] and "Traceback" not in captured.err
+    assert not (tmp_path / "b.npz").exists() and len(budgets) == 1

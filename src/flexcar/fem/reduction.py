@@ -157,9 +157,11 @@ def free_free_basis(
     node_coordinates: np.ndarray | None = None,
     static_correction_patches: Sequence[InterfacePatch] | None = None,
     static_correction_axes: str = "",
+    window_memory_bytes: float = 2e9,
 ) -> ReductionBasis:
     """Free-free modal truncation: the lowest ``n_elastic_modes`` elastic modes, or all modes
-    below ``cutoff_hz`` (and the first above it) when no count is given.
+    below ``cutoff_hz`` (and the first above it) when no count is given. ``window_memory_bytes``:
+    the band solver's budget for one Lanczos window (:func:`free_free_modes_up_to`).
 
     With ``static_correction_axes`` (e.g. "xyz") the inertia-relief residual-flexibility shapes
     of unit loads at the interface patches ``static_correction_patches`` are appended after the
@@ -178,7 +180,7 @@ def free_free_basis(
         freqs, vectors = free_free_modes(stiffness, mass, int(n_elastic_modes), tol=1e-10, shift_hz=shift_hz, factor=factor)
     elif cutoff_hz is not None:
         freqs, vectors, factor = free_free_modes_up_to(stiffness, mass, cutoff_hz, shift_hz=shift_hz, progress=progress,
-                                                       return_factor=True)
+                                                       return_factor=True, memory_bytes=window_memory_bytes)
     else:
         raise FlexcarInputError("modes", None, "a number of modes or a cutoff frequency")
     timings = {"eigen_solve": time.perf_counter() - t0}

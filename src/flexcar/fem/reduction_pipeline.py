@@ -50,6 +50,7 @@ def build_reduced_carbody(
     progress=None,
     static_correction_axes: str = "",
     rotary_spread_nodes: np.ndarray | None = None,
+    window_memory_bytes: float = 2e9,
 ) -> ReducedCarbody:
     """Reduce an assembled FE model and compute Exudyn's FFRF invariants.
 
@@ -94,7 +95,7 @@ def build_reduced_carbody(
         basis: ReductionBasis = free_free_basis(
             stiffness, mass, None if n_modes is None else int(n_modes), cutoff_hz=cutoff_hz, progress=progress,
             node_coordinates=coords, static_correction_patches=[p for p in patches if p.role == "interface"],
-            static_correction_axes=static_correction_axes,
+            static_correction_axes=static_correction_axes, window_memory_bytes=window_memory_bytes,
         )
     else:
         if static_correction_axes:
@@ -236,6 +237,7 @@ def reduce_carbody(
     output: str | Path | None = None,
     mode_shapes: bool = True,
     progress=None,
+    window_memory_bytes: float = 2e9,
 ) -> tuple[ReducedCarbody, dict]:
     """``flexcar reduce``: mesh -> FE assembly -> reduction -> checks -> reduced carbody files.
 
@@ -246,6 +248,9 @@ def reduce_carbody(
     Writes ``<output>.npz`` (default ``./carbody_reduced.npz``, the current folder; never the
     package's shipped file) and, with ``mode_shapes``,
     ``<output>_modes_full.vtu`` / ``_modes_reduced.vtu`` (one point field per mode, ParaView).
+    ``window_memory_bytes``: the free-free band solver's budget for one Lanczos window (more:
+    fewer windows and factorisations on a large model; it changes the results only by the
+    eigen-solver's tolerance, so it is not part of the input hash).
     Returns the body and a report (frequencies, errors, timings, peak memory).
     """
     import resource
@@ -315,6 +320,7 @@ def reduce_carbody(
         fe.K, fe.M, fe.node_coordinates, points, halves, method=method, n_modes=count, cutoff_hz=cutoff,
         surface_triangles=_shell_triangles(mesh) if shell else _surface_triangles(mesh), metadata=meta, progress=progress,
         static_correction_axes=correction_axes, rotary_spread_nodes=_concentrated_rotary_nodes(mesh) if shell else None,
+        window_memory_bytes=window_memory_bytes,
     )
     timings.update(body.metadata["timings_s"])
 
