@@ -38,7 +38,7 @@ def register(subparsers) -> None:
     p.add_argument("--window-memory-gb", type=float, default=WINDOW_MEMORY_DEFAULT_GIB, metavar="GIB",
                    help=f"free-free: memory for one Lanczos window of the eigen-solve, GiB, {WINDOW_MEMORY_RANGE_GIB[0]:g} to "
                         f"{WINDOW_MEMORY_RANGE_GIB[1]:g} (default {WINDOW_MEMORY_DEFAULT_GIB:.2f}); more means fewer windows and "
-                        "factorisations on a large model (a 600 k-node shell carbody: 873 s at 2.5 against 1053 s at the default)")
+                        "factorisations on a large model, and a higher peak")
     p.add_argument("--json", action="store_true", help="machine-readable report on stdout")
     p.set_defaults(func=run, option_names={"mesh file": "--mesh", "mesh config": "--config", "n_modes": "--modes"})
 
