@@ -74,17 +74,12 @@ class UserCarbodyResult:
                 "real_time_factor_cpu": self.ride.get("real_time_factor_cpu")}
 
 
-def _toml_value(value) -> str:
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return "[" + ", ".join(f"{float(v):.12g}" for v in value) + "]"
-    return f"{float(value):.12g}"
-
-
 def write_user_files(folder: Path, element_size: float = 0.3, params=None) -> tuple[Path, Path, int]:
     """The shell carbody as a user would hand it over: ``carbody.inp`` (element set per wall) and
     ``carbody.toml`` (material, shell parts, mass, interfaces), see the module docstring.
     Returns the two paths and the node count."""
     import meshio
+    import tomli_w
 
     from flexcar.errors import check_range
     from flexcar.fem.interfaces import INTERFACE_NAMES, SENSOR_NAMES
@@ -104,27 +99,26 @@ def write_user_files(folder: Path, element_size: float = 0.3, params=None) -> tu
     sets = {part: [np.flatnonzero(block.cell_part == part)] for part in np.unique(block.cell_part)}
     meshio.write(mesh_file, meshio.Mesh(points, [("quad", block.cells)], cell_sets=sets))
 
-    lines = ["# the shell carbody of flexcar.fem.shell_carbody, config written by studies/user_shell_carbody.py", "[material]"]
-    lines += [f"{k.split('.')[1]} = {_toml_value(config[k])}" for k in ("material.youngs_modulus", "material.poisson_ratio", "material.density")]
-    for part in sets:
-        lines.append(f"[shell.parts.{part}]")
-        lines += [f"{key} = {_toml_value(config[f'shell.parts.{part}.{key}'])}" for key in ("thickness", "youngs_modulus", "density")]
-    lines += ["[mass]", f"total = {_toml_value(config['mass.total'])}"]
+    user = {"material": {k: config[f"material.{k}"] for k in ("youngs_modulus", "poisson_ratio", "density")},
+            "shell": {"parts": {part: {k: config[f"shell.parts.{part}.{k}"] for k in ("thickness", "youngs_modulus", "density")}
+                                for part in sets}},
+            "mass": {"total": config["mass.total"]}, "interfaces": {}}
     floor_nodes = np.unique(floor)
     for name in INTERFACE_NAMES:
-        point = np.array(params[f"interfaces.{name}.point"], dtype=float)
-        nominal = np.array(params[f"interfaces.{name}.patch_half_size"], dtype=float)
-        half = [max(nominal[0], element_size), max(nominal[1], element_size), 0.005]
-        lines += [f"[interfaces.{name}]", f"point = {_toml_value([point[0], point[1], 0.0])}", f"patch_half_size = {_toml_value(half)}"]
+        point = params[f"interfaces.{name}.point"]
+        nominal = params[f"interfaces.{name}.patch_half_size"]
+        user["interfaces"][name] = {"point": [float(point[0]), float(point[1]), 0.0],
+                                    "patch_half_size": [max(float(nominal[0]), element_size), max(float(nominal[1]), element_size), 0.005]}
     side_nodes = np.unique(block.cells[block.cell_part == "side"].ravel())
     corner = np.intersect1d(floor_nodes, side_nodes)
     for name in SENSOR_NAMES:
         point = np.array(params[f"interfaces.{name}.point"], dtype=float)
         candidates = corner if name.startswith("side_sill") else floor_nodes
         nearest = candidates[np.argmin(np.linalg.norm(points[candidates, :2] - point[:2], axis=1))]
-        lines += [f"[interfaces.{name}]", f"point = {_toml_value(points[nearest])}", "patch_half_size = [0, 0, 0]"]
+        user["interfaces"][name] = {"point": points[nearest].tolist(), "patch_half_size": [0.0, 0.0, 0.0]}
     config_file = folder / "carbody.toml"
-    config_file.write_text("\n".join(lines) + "\n")
+    config_file.write_text("# the shell carbody of flexcar.fem.shell_carbody, config written by studies/user_shell_carbody.py\n"
+                           + tomli_w.dumps(user))
     return mesh_file, config_file, int(points.shape[0])
 
 

@@ -35,10 +35,10 @@ def register(subparsers) -> None:
                    "mode shapes go beside it. Use it with flexcar simulate --carbody-file PATH, FLEXCAR_REDUCED_CARBODY=PATH or "
                    "carbody.reduced_model in a --vehicle file")
     p.add_argument("--no-mode-shapes", action="store_true", help="do not write the .vtu mode-shape files")
-    p.add_argument("--window-memory-gb", type=float, default=WINDOW_MEMORY_DEFAULT_GIB, metavar="GIB",
+    p.add_argument("--window-memory-gb", type=float, default=None, metavar="GIB",
                    help=f"free-free: memory for one Lanczos window of the eigen-solve, GiB, {WINDOW_MEMORY_RANGE_GIB[0]:g} to "
-                        f"{WINDOW_MEMORY_RANGE_GIB[1]:g} (default {WINDOW_MEMORY_DEFAULT_GIB:.2f}); more means fewer windows and "
-                        "factorisations on a large model, and a higher peak")
+                        f"{WINDOW_MEMORY_RANGE_GIB[1]:g} (default: the solver's, flexcar.fem.modes.WINDOW_MEMORY_BYTES, 2^30 bytes a "
+                        "GiB); more means fewer windows and factorisations on a large model, and a higher peak")
     p.add_argument("--json", action="store_true", help="machine-readable report on stdout")
     p.set_defaults(func=run, option_names={"mesh file": "--mesh", "mesh config": "--config", "n_modes": "--modes"})
 
@@ -47,10 +47,9 @@ def register(subparsers) -> None:
 # (the shipped reduction, flexcar/data/carbody_reduced.npz, has 61) and a mistyped count would first run a
 # long eigen-solve.
 MAX_MODES = 500
-# the eigen-solver's window budget (flexcar.fem.modes.free_free_modes_sliced): the default is the
-# 2e9 bytes the pipeline always used; below 0.01 GiB a window holds only a few vectors of a small
-# model, above 1024 GiB no machine this runs on has the memory
-WINDOW_MEMORY_DEFAULT_GIB = 2e9 / 2**30
+# the eigen-solver's window budget (its default is flexcar.fem.modes.WINDOW_MEMORY_BYTES, not imported
+# here: that would load scipy for every command): below 0.01 GiB a window holds only a few vectors of a
+# small model, above 1024 GiB no machine this runs on has the memory
 WINDOW_MEMORY_RANGE_GIB = (0.01, 1024.0)
 
 
@@ -69,13 +68,12 @@ def run(args) -> int:
     from contextlib import nullcontext
 
     from flexcar.cli._output import check_mesh_config, check_output_file, file_errors, load_set, read_mesh_checked
-    from flexcar.errors import FlexcarInputError
+    from flexcar.errors import FlexcarInputError, check_range
     from flexcar.fem.reduced_body import reduce_carbody
     from flexcar.terminal import Status
 
-    from flexcar.errors import check_range
-
-    check_range("--window-memory-gb", args.window_memory_gb, *WINDOW_MEMORY_RANGE_GIB, unit="GiB")
+    if args.window_memory_gb is not None:
+        check_range("--window-memory-gb", args.window_memory_gb, *WINDOW_MEMORY_RANGE_GIB, unit="GiB")
     if args.modes is not None and not 0 <= args.modes <= MAX_MODES:
         raise FlexcarInputError("--modes", args.modes, f"0 to {MAX_MODES} (>= 1 for free-free)")
     if args.mesh and not args.config:
@@ -113,7 +111,7 @@ def run(args) -> int:
                 output=output,
                 mode_shapes=not args.no_mode_shapes,
                 progress=progress,
-                window_memory_bytes=args.window_memory_gb * 2**30,
+                **({} if args.window_memory_gb is None else {"window_memory_bytes": args.window_memory_gb * 2**30}),
             )
     finally:
         bar.close()

@@ -26,7 +26,11 @@ import scipy.sparse as sp
 from flexcar.errors import FlexcarInputError, check_range
 
 __all__ = ["free_free_modes", "free_free_modes_below", "free_free_modes_sliced", "count_modes_below", "lanczos_basis_size",
-           "window_size_for_memory", "mend_seam", "rigid_body_modes", "rigid_body_fields"]
+           "window_size_for_memory", "mend_seam", "rigid_body_modes", "rigid_body_fields", "WINDOW_MEMORY_BYTES"]
+
+#: default memory for one Lanczos run's arrays (bytes): the band solver's window budget, and that of
+#: the reduction pipeline and ``flexcar reduce --window-memory-gb`` unless they are told otherwise
+WINDOW_MEMORY_BYTES = 2e9
 
 
 def free_free_modes(
@@ -123,7 +127,7 @@ def count_modes_below(K: sp.spmatrix, M: sp.spmatrix, frequency_hz: float, solve
     return int(count)
 
 
-def lanczos_basis_size(n_dofs: int, n_wanted: int, memory_bytes: float = 2e9) -> int | None:
+def lanczos_basis_size(n_dofs: int, n_wanted: int, memory_bytes: float = WINDOW_MEMORY_BYTES) -> int | None:
     """ARPACK's Lanczos basis size: its default 2 k + 1 while that basis (n x ncv doubles) stays
     below ``memory_bytes``, else k + max(30, k / 3): on the shell carbody the smaller basis took no
     more factor solves than the default (benchmarks/bench_eigensolvers.py) and saves
@@ -337,7 +341,7 @@ def free_free_modes_sliced(
     rigid_limit_hz: float = 0.5,
     tol: float = 1e-10,
     solver: str = "auto",
-    memory_bytes: float = 2e9,
+    memory_bytes: float = WINDOW_MEMORY_BYTES,
     window_modes: int | None = None,
     shifts_hz=None,
     include_first_above: bool = False,
@@ -825,7 +829,7 @@ def free_free_modes_below(
     tol: float = 1e-10,
     solver: str = "auto",
     ncv: int | None = None,
-    memory_bytes: float = 2e9,
+    memory_bytes: float = WINDOW_MEMORY_BYTES,
     **options,
 ):
     """All elastic free-free modes below ``cutoff_hz``: ``(frequencies_hz, shapes, info)``.

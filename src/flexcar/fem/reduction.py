@@ -46,7 +46,8 @@ import scipy.sparse as sp
 from flexcar.errors import FlexcarInputError
 from flexcar.fem.interfaces import InterfacePatch, rigid_patch_map
 from flexcar.fem.linear_solvers import factorize_symmetric, shift_invert_eigsh
-from flexcar.fem.modes import free_free_modes, rigid_body_fields, rigid_body_modes  # one eigen-solver, one set of rigid-body fields
+from flexcar.fem.modes import (WINDOW_MEMORY_BYTES, free_free_modes, rigid_body_fields,  # one eigen-solver, one set of rigid-body fields
+                               rigid_body_modes)
 
 __all__ = [
     "ReductionBasis",
@@ -121,7 +122,7 @@ def free_free_modes_up_to(
     progress: Progress = _noop,
     return_factor: bool = False,
     solver: str = "auto",
-    memory_bytes: float = 2e9,
+    memory_bytes: float = WINDOW_MEMORY_BYTES,
 ):
     """All elastic free-free modes below ``cutoff_hz`` plus the first one above it.
 
@@ -157,7 +158,7 @@ def free_free_basis(
     node_coordinates: np.ndarray | None = None,
     static_correction_patches: Sequence[InterfacePatch] | None = None,
     static_correction_axes: str = "",
-    window_memory_bytes: float = 2e9,
+    window_memory_bytes: float = WINDOW_MEMORY_BYTES,
 ) -> ReductionBasis:
     """Free-free modal truncation: the lowest ``n_elastic_modes`` elastic modes, or all modes
     below ``cutoff_hz`` (and the first above it) when no count is given. ``window_memory_bytes``:

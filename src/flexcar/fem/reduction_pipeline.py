@@ -18,6 +18,7 @@ import scipy.sparse as sp
 
 from flexcar.errors import FlexcarInputError
 from flexcar.fem.interfaces import SENSOR_NAMES, InterfacePatch, interface_definitions, select_patches
+from flexcar.fem.modes import WINDOW_MEMORY_BYTES
 from flexcar.fem.meshio_io import write_mode_shapes
 from flexcar.fem.reduced_carbody import ReducedCarbody
 from flexcar.fem.reduced_provenance import SHIPPED_REDUCED_FILE, _values_of_sources, input_hash
@@ -50,7 +51,7 @@ def build_reduced_carbody(
     progress=None,
     static_correction_axes: str = "",
     rotary_spread_nodes: np.ndarray | None = None,
-    window_memory_bytes: float = 2e9,
+    window_memory_bytes: float = WINDOW_MEMORY_BYTES,
 ) -> ReducedCarbody:
     """Reduce an assembled FE model and compute Exudyn's FFRF invariants.
 
@@ -237,7 +238,7 @@ def reduce_carbody(
     output: str | Path | None = None,
     mode_shapes: bool = True,
     progress=None,
-    window_memory_bytes: float = 2e9,
+    window_memory_bytes: float = WINDOW_MEMORY_BYTES,
 ) -> tuple[ReducedCarbody, dict]:
     """``flexcar reduce``: mesh -> FE assembly -> reduction -> checks -> reduced carbody files.
 

@@ -139,12 +139,11 @@ def residual_attachment_shapes(
     # V is the sum of the projections onto each, and M symmetric gives (M V)^T x = V^T (M x).
     bases = [rigid] + ([kept_modes] if np.asarray(kept_modes).shape[1] else [])
 
-    def share(x):  # V V^T M x: the rigid-body and kept-mode parts of x (M-orthogonal projection)
-        mx = np.asarray(mass @ x)
-        return sum(basis @ (basis.T @ mx) for basis in bases)
+    def along(y):  # V V^T y
+        return sum(basis @ (basis.T @ y) for basis in bases)
 
-    def purify(x):
-        return x - share(x)
+    def purify(x):  # remove the rigid-body and kept-mode parts of x (M-orthogonal projection)
+        return x - along(np.asarray(mass @ x))
 
     loads = np.asarray(loads, dtype=float)
     x_all = np.empty_like(loads)
@@ -153,7 +152,7 @@ def residual_attachment_shapes(
     # arrays (iterate, its product with M, the right-hand side, the solve's result) stay small
     for start in range(0, loads.shape[1], LOAD_BLOCK):
         b = loads[:, start:start + LOAD_BLOCK]
-        b = b - np.asarray(mass @ sum(basis @ (basis.T @ b) for basis in bases))  # f - M V V^T f: the inertia-relieved load
+        b = b - np.asarray(mass @ along(b))  # f - M V V^T f: the inertia-relieved load without the kept modes' share
         x = purify(factor.solve(b))
         solves, change, previous, error = 1, np.inf, None, np.inf
         while solves < max_solves:
